@@ -1,0 +1,132 @@
+"""Atomic writes: a reader sees either the old file (or folder) or the complete new one.
+
+Files are written under a temporary name in the *same* directory and moved into place with
+``os.replace``; the rename is atomic only within one file system, which is why the temporary
+file is never put in ``/tmp``.
+
+A whole results folder is built in a hidden sibling directory and swapped in when complete
+(see :func:`atomic_directory`).
+"""
+
+from __future__ import annotations
+
+import os
+import secrets
+import shutil
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+from crashlab.errors import ExportError
+
+# A folder is only replaced if it is empty or carries this file, i.e. it looks like an earlier
+# crashlab results folder; this stops ``--out ~`` or ``--out .`` from wiping unrelated files.
+RESULTS_MARKER = "run.json"
+
+
+def _temp_sibling(path: Path, kind: str) -> Path:
+    """A fresh hidden name next to ``path`` (``.<name>.<kind>-<random>``)."""
+    return path.with_name(f".{path.name}.{kind}-{secrets.token_hex(4)}")
+
+
+@contextmanager
+def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """Yield a temporary path next to ``path``; move it onto ``path`` when the block succeeds.
+
+    The temporary file is created empty (with ``O_EXCL``, so concurrent writers cannot collide,
+    and with the usual umask-derived permissions) and may be overwritten by any writer that
+    takes a file name (``DataFrame.to_csv``, ``Workbook.save``, ...). If the block raises, the
+    temporary file is removed and ``path`` is left as it was.
+
+    Raises:
+        ExportError: the temporary file could not be created or moved into place.
+    """
+    target = Path(path)
+    tmp = _temp_sibling(target, "tmp")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        # 0o666 & ~umask, like open(..., "w"); tempfile.mkstemp would give 0o600.
+        os.close(os.open(tmp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+    except OSError as exc:
+        raise ExportError(f"cannot write {target}: {exc.strerror or exc}") from exc
+    try:
+        yield tmp
+        os.replace(tmp, target)
+    except BaseException as exc:
+        tmp.unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            raise ExportError(f"cannot write {target}: {exc.strerror or exc}") from exc
+        raise
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically; return ``path`` as a Path."""
+    target = Path(path)
+    with atomic_path(target) as tmp:
+        tmp.write_bytes(data)
+    return target
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str, encoding: str = "utf-8") -> Path:
+    """Write ``text`` to ``path`` atomically (newlines written as given); return the Path."""
+    return atomic_write_bytes(path, text.encode(encoding))
+
+
+def _check_replaceable(path: Path) -> None:
+    """Refuse to replace anything that is not an earlier results folder (or empty)."""
+    if not path.exists() and not path.is_symlink():
+        return
+    if path.is_symlink() or not path.is_dir():
+        raise ExportError(f"cannot write results to {path}: it exists and is not a folder")
+    if (path / RESULTS_MARKER).is_file():
+        return
+    if any(path.iterdir()):
+        raise ExportError(
+            f"cannot write results to {path}: the folder is not empty and holds no "
+            f"{RESULTS_MARKER}, so it does not look like a crashlab results folder; "
+            "choose another output folder or empty it"
+        )
+
+
+@contextmanager
+def atomic_directory(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """Yield a temporary sibling folder; swap it in place of ``path`` when the block succeeds.
+
+    Order of the swap: the old folder is renamed aside, the new one renamed to ``path``, and
+    only then is the old one deleted, so complete results exist at every moment (between the
+    two renames -- microseconds -- they are under the hidden ``.<name>.old-*`` name). If the
+    block raises, the temporary folder is removed and the previous results stay untouched; if
+    the second rename fails, the old folder is put back.
+
+    An existing ``path`` is only replaced if it is empty or contains ``run.json``.
+
+    Raises:
+        ExportError: ``path`` is not replaceable, or a rename failed.
+    """
+    target = Path(path).absolute()
+    _check_replaceable(target)
+    tmp = _temp_sibling(target, "tmp")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        os.mkdir(tmp)  # mode 0o777 & ~umask; tempfile.mkdtemp would give 0o700
+    except OSError as exc:
+        raise ExportError(f"cannot create results folder next to {target}: {exc}") from exc
+    try:
+        yield tmp
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+    old: Path | None = None
+    try:
+        if target.exists():
+            old = _temp_sibling(target, "old")
+            os.rename(target, old)
+        os.rename(tmp, target)
+    except OSError as exc:
+        if old is not None and old.exists() and not target.exists():
+            os.rename(old, target)
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise ExportError(f"cannot move the new results into {target}: {exc}") from exc
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)

@@ -1,0 +1,371 @@
+"""PNG plots of a run (matplotlib, Agg, no pyplot).
+
+Figures are made with :class:`matplotlib.figure.Figure` and an Agg canvas directly, so nothing
+touches pyplot's global figure registry (no leaks in long sessions, no GUI backend, and it is
+faster). Each ``*_figure`` function builds the Figure from a RunResult (for reports); each
+``plot_*`` function writes it as a PNG to a target path and returns the path. A plot is always
+written: a missing signal is left out, and a plot with no signal at all says "no data".
+Time axes are in milliseconds, the usual unit of crash pulses.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle
+
+from crashlab.export.atomic import atomic_write_bytes
+from crashlab.export.tables import scenario_value
+from crashlab.result import STICK_FIGURE_GROUPS
+
+if TYPE_CHECKING:  # pragma: no cover
+    from crashlab.result import RunResult
+
+DPI = 100
+G = 9.80665  # standard gravity [m/s^2], for the secondary g axis
+DEFAULT_HEAD_RADIUS = 0.095  # [m], 50th-percentile male head, if the scenario has none
+KMH_PER_MPS = 3.6
+
+PLOT_FILES = (
+    "head_acceleration.png",
+    "vehicle_velocities.png",
+    "sensor_trigger.png",
+    "head_torso_rotation.png",
+    "kinematics.png",
+)
+
+_GROUP_STYLE = {
+    "seat": {"color": "0.45", "lw": 3.0, "label": "seat"},
+    "headrest": {"color": "tab:orange", "lw": 4.0, "label": "headrest"},
+    "occupant": {"color": "tab:blue", "lw": 2.0, "label": "occupant", "marker": "o", "ms": 3},
+}
+
+
+# --------------------------------------------------------------------------------------------
+# helpers
+# --------------------------------------------------------------------------------------------
+def _figure(width: float = 6.4, height: float = 3.6) -> Figure:
+    """A Figure [inches] with its own Agg canvas (not registered with pyplot)."""
+    fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _save(fig: Figure, path: str | os.PathLike[str]) -> Path:
+    """Render to PNG in memory, then write atomically (a crash never leaves half a PNG)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=DPI)
+    return atomic_write_bytes(path, buf.getvalue())
+
+
+def _col(result: RunResult, name: str) -> np.ndarray | None:
+    """Column ``name`` as float array, or None if absent or all NaN."""
+    th = result.time_histories
+    if name not in th.columns:
+        return None
+    v = th[name].to_numpy(dtype=np.float64)
+    return v if np.isfinite(v).any() else None
+
+
+def _time_ms(result: RunResult) -> np.ndarray:
+    return result.time_histories["time"].to_numpy(dtype=np.float64) * 1e3
+
+
+def _title(result: RunResult, what: str) -> str:
+    name = getattr(result.scenario, "name", None)
+    return f"{name}: {what}" if name else what
+
+
+def _no_data(ax: Axes, what: str) -> None:
+    ax.text(
+        0.5, 0.5, f"no data: {what}", ha="center", va="center", transform=ax.transAxes, color="0.4"
+    )
+
+
+def _finish_time_axes(ax: Axes, ylabel: str, legend: bool) -> None:
+    ax.set_xlabel("time [ms]")
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    if legend:
+        ax.legend(loc="best", fontsize="small")
+
+
+def _line_figure(
+    result: RunResult,
+    series: list[tuple[str, str, float]],
+    ylabel: str,
+    title: str,
+    decorate: Callable[[Axes], None] | None = None,
+) -> Path:
+    """Plot ``(column, label, scale)`` series against time; missing columns are skipped."""
+    fig = _figure()
+    ax = fig.add_subplot()
+    t = _time_ms(result)
+    drawn = 0
+    for column, label, scale in series:
+        v = _col(result, column)
+        if v is not None:
+            ax.plot(t, v * scale, label=label, lw=1.3)
+            drawn += 1
+    if drawn == 0:
+        _no_data(ax, ", ".join(c for c, _, _ in series))
+    elif decorate is not None:
+        decorate(ax)
+    ax.set_title(_title(result, title))
+    _finish_time_axes(ax, ylabel, legend=drawn > 1)
+    return fig
+
+
+# --------------------------------------------------------------------------------------------
+# the five plots
+# --------------------------------------------------------------------------------------------
+def head_acceleration_figure(result: RunResult) -> Figure:
+    """Head acceleration x, z and resultant [m/s^2] (head frame) vs time; g on the right."""
+
+    def g_axis(ax: Axes) -> None:
+        ax.axhline(0.0, color="0.6", lw=0.8)
+        ax.secondary_yaxis("right", functions=(lambda a: a / G, lambda g: g * G)).set_ylabel("[g]")
+
+    return _line_figure(
+        result,
+        [
+            ("head_acceleration_x", "x", 1.0),
+            ("head_acceleration_z", "z", 1.0),
+            ("head_acceleration_resultant", "resultant", 1.0),
+        ],
+        "head acceleration [m/s$^2$]",
+        "head acceleration",
+        g_axis,
+    )
+
+
+def vehicle_velocities_figure(result: RunResult) -> Figure:
+    """Both vehicles' x velocities (global frame) in km/h vs time."""
+    return _line_figure(
+        result,
+        [
+            ("vehicle_1_velocity_x", "vehicle 1 (struck)", KMH_PER_MPS),
+            ("vehicle_2_velocity_x", "vehicle 2 (striker)", KMH_PER_MPS),
+        ],
+        "velocity [km/h]",
+        "vehicle velocities",
+    )
+
+
+def _threshold_level(threshold: float, signal: np.ndarray) -> float:
+    """The threshold [m/s^2] on the side of zero where the sensor pulse lies.
+
+    The scenario gives a magnitude; a rear impact pushes the struck car forward (+x), a
+    frontal one decelerates it (-x), so the line is drawn where the signal can cross it.
+    A threshold given with a sign is drawn as given.
+    """
+    if threshold < 0:
+        return threshold
+    finite = signal[np.isfinite(signal)]
+    if finite.size and abs(finite.min()) > abs(finite.max()):
+        return -threshold
+    return threshold
+
+
+def sensor_trigger_figure(result: RunResult) -> Figure:
+    """Sensor acceleration [m/s^2], raw and filtered, with the trigger threshold (dashed) and
+    the trigger time (vertical line); the title says "not triggered" if it never fired."""
+    sc = result.scenario
+    fig = _figure()
+    ax = fig.add_subplot()
+    t = _time_ms(result)
+    raw = _col(result, "sensor_acceleration_x")
+    filt = _col(result, "sensor_acceleration_x_filtered")
+    if raw is not None:
+        ax.plot(
+            t,
+            raw,
+            lw=0.8,
+            color="tab:blue",
+            alpha=0.45 if filt is not None else 1.0,
+            label="sensor (raw)",
+        )
+    if filt is not None:
+        ax.plot(t, filt, lw=1.5, color="tab:blue", label="sensor (filtered)")
+    signal = filt if filt is not None else raw
+
+    threshold = scenario_value(sc, "headrest.threshold")
+    if signal is not None and threshold is not None:
+        level = _threshold_level(float(threshold), signal)
+        ax.axhline(level, color="tab:red", ls="--", lw=1.2, label=f"threshold {level:g} m/s$^2$")
+    elif signal is None:
+        _no_data(ax, "sensor_acceleration_x")
+
+    trigger = result.events.get("trigger_time")
+    if trigger is not None:
+        t_ms = float(trigger) * 1e3
+        ax.axvline(t_ms, color="tab:red", lw=1.2)
+        # x in data, y in axes fraction: the label stays at the top whatever the y range.
+        ax.text(
+            t_ms,
+            0.97,
+            f" trigger {t_ms:.1f} ms",
+            transform=ax.get_xaxis_transform(),
+            ha="left",
+            va="top",
+            color="tab:red",
+            fontsize="small",
+        )
+        status = f"triggered at {t_ms:.1f} ms"
+    else:
+        mode = scenario_value(sc, "headrest.mode")
+        status = "not triggered" + (" (passive headrest)" if mode == "passive" else "")
+    ax.set_title(_title(result, f"sensor, {status}"))
+    _finish_time_axes(ax, "acceleration [m/s$^2$]", legend=signal is not None)
+    return fig
+
+
+def head_torso_rotation_figure(result: RunResult) -> Figure:
+    """Head rotation relative to the torso [deg] vs time."""
+
+    def zero(ax: Axes) -> None:
+        ax.axhline(0.0, color="0.6", lw=0.8)
+
+    return _line_figure(
+        result,
+        [("head_torso_rotation_deg", "head-torso rotation", 1.0)],
+        "head-torso rotation [deg]",
+        "head-torso relative rotation",
+        zero,
+    )
+
+
+def _kinematics_indices(t: np.ndarray, times: list[float]) -> list[int]:
+    """Nearest sample to each requested time [s]; times outside the record (e.g. after a
+    solver failure) are dropped rather than shown as the last state under a wrong label."""
+    if t.size == 0:
+        return []
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    tol = 0.5 * dt + 1e-9
+    out = []
+    for tr in times:
+        i = int(np.argmin(np.abs(t - tr)))
+        if abs(t[i] - tr) <= tol:
+            out.append(i)
+    return out
+
+
+def kinematics_figure(result: RunResult) -> Figure:
+    """Stick figures (seat, headrest, occupant) at ``output.kinematics_times`` side by side.
+
+    Each panel is the nearest sample to a requested time, titled with that sample's time in
+    ms; positions are in the vehicle-1 frame [m] (x forward, z up), equal aspect and the same
+    limits in every panel so motion is comparable. The head is a circle of radius
+    ``occupant.head_radius`` (default 0.095 m) about ``head_cg``.
+    """
+    sc = result.scenario
+    th = result.time_histories
+    t = th["time"].to_numpy(dtype=np.float64)
+    times = [float(x) for x in (scenario_value(sc, "output.kinematics_times") or [])]
+    indices = _kinematics_indices(t, times)
+    head_r = float(scenario_value(sc, "occupant.head_radius", DEFAULT_HEAD_RADIUS))
+
+    groups = {
+        g: [p for p in pts if f"{p}_x" in th.columns and f"{p}_z" in th.columns]
+        for g, pts in STICK_FIGURE_GROUPS.items()
+    }
+    columns = [c for pts in groups.values() for p in pts for c in (f"{p}_x", f"{p}_z")]
+    if not indices or not columns:
+        fig = _figure(6.4, 2.5)
+        ax = fig.add_subplot()
+        ax.set_axis_off()
+        _no_data(ax, "stick-figure points" if not columns else "kinematics_times in record")
+        ax.set_title(_title(result, "kinematics"))
+        return fig
+
+    xs = th[[c for c in columns if c.endswith("_x")]].to_numpy(dtype=np.float64)[indices]
+    zs = th[[c for c in columns if c.endswith("_z")]].to_numpy(dtype=np.float64)[indices]
+    pad = head_r + 0.05
+    x_lo, x_hi = np.nanmin(xs) - pad, np.nanmax(xs) + pad
+    z_lo, z_hi = np.nanmin(zs) - pad, np.nanmax(zs) + pad
+    if not np.isfinite([x_lo, x_hi, z_lo, z_hi]).all():
+        x_lo, x_hi, z_lo, z_hi = -1.0, 1.0, -1.0, 1.0
+
+    n = len(indices)
+    panel_w = 1.9  # [in]
+    panel_h = panel_w * (z_hi - z_lo) / (x_hi - x_lo)
+    fig = _figure(max(panel_w * n + 0.6, 4.0), min(panel_h + 1.1, 8.0))
+    axes = fig.subplots(1, n, squeeze=False)[0]
+    for k, (ax, i) in enumerate(zip(axes, indices, strict=True)):
+        for g, pts in groups.items():
+            if not pts:
+                continue
+            style = dict(_GROUP_STYLE.get(g, {"color": "k", "lw": 1.5}))
+            label = style.pop("label", g)
+            ax.plot(
+                [th[f"{p}_x"].iat[i] for p in pts],
+                [th[f"{p}_z"].iat[i] for p in pts],
+                solid_capstyle="round",
+                label=label if k == 0 else None,
+                **style,
+            )
+        if "head_cg" in groups["occupant"]:
+            centre = (th["head_cg_x"].iat[i], th["head_cg_z"].iat[i])
+            if np.isfinite(centre).all():
+                ax.add_patch(Circle(centre, head_r, fc="lightsteelblue", ec="tab:blue", lw=1.5))
+        ax.set_xlim(x_lo, x_hi)
+        ax.set_ylim(z_lo, z_hi)
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_title(f"{t[i] * 1e3:.0f} ms", fontsize="medium")
+        ax.set_xlabel("x [m]")
+        ax.tick_params(labelsize="x-small")
+        ax.grid(True, alpha=0.25)
+        if k == 0:
+            ax.set_ylabel("z [m]")
+        else:
+            ax.tick_params(labelleft=False)
+    fig.legend(loc="outside lower center", ncol=3, fontsize="small", frameon=False)
+    fig.suptitle(_title(result, "kinematics (vehicle-1 frame, x forward)"), fontsize="medium")
+    return fig
+
+
+def plot_head_acceleration(result: RunResult, path: str | os.PathLike[str]) -> Path:
+    """Write ``head_acceleration.png`` (see :func:`head_acceleration_figure`)."""
+    return _save(head_acceleration_figure(result), path)
+
+
+def plot_vehicle_velocities(result: RunResult, path: str | os.PathLike[str]) -> Path:
+    """Write ``vehicle_velocities.png`` (see :func:`vehicle_velocities_figure`)."""
+    return _save(vehicle_velocities_figure(result), path)
+
+
+def plot_sensor_trigger(result: RunResult, path: str | os.PathLike[str]) -> Path:
+    """Write ``sensor_trigger.png`` (see :func:`sensor_trigger_figure`)."""
+    return _save(sensor_trigger_figure(result), path)
+
+
+def plot_head_torso_rotation(result: RunResult, path: str | os.PathLike[str]) -> Path:
+    """Write ``head_torso_rotation.png`` (see :func:`head_torso_rotation_figure`)."""
+    return _save(head_torso_rotation_figure(result), path)
+
+
+def plot_kinematics(result: RunResult, path: str | os.PathLike[str]) -> Path:
+    """Write ``kinematics.png`` (see :func:`kinematics_figure`)."""
+    return _save(kinematics_figure(result), path)
+
+
+def write_plots(result: RunResult, out_dir: str | os.PathLike[str]) -> list[Path]:
+    """Write all five PNGs (``PLOT_FILES``) into ``out_dir``; return their paths."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    # Looked up by module global at call time, so tests can monkeypatch a single plot.
+    return [
+        plot_head_acceleration(result, out / PLOT_FILES[0]),
+        plot_vehicle_velocities(result, out / PLOT_FILES[1]),
+        plot_sensor_trigger(result, out / PLOT_FILES[2]),
+        plot_head_torso_rotation(result, out / PLOT_FILES[3]),
+        plot_kinematics(result, out / PLOT_FILES[4]),
+    ]

@@ -1,0 +1,634 @@
+"""Assembly of a scenario into an Exudyn model: the list of its bodies, joints and forces.
+
+Planar (sagittal) model. Exudyn's x-y plane is the vehicle's x-z plane: Exudyn y is up.
+Each vehicle is an ``ObjectKinematicTree`` (minimal coordinates, so every Exudyn solver can
+integrate it); contacts, belts and the road are connectors between tree markers.
+
+Vehicle 1 (struck, with occupant) always faces +x. In a rear impact the striker comes from
+behind (-x) heading +x; in a frontal impact it comes from ahead heading -x. This is the
+paper's "turn vehicle 1 by 180 degrees" with the world mirrored instead, so the occupant keeps
+one orientation.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+import numpy as np
+
+from crashlab.errors import ModelError
+from crashlab.model.contact import contact_force
+from crashlab.model.geometry import (
+    NECK_JOINTS,
+    CabinGeometry,
+    Plane,
+    VehicleGeometry,
+    cabin_geometry,
+    vehicle_geometry,
+)
+from crashlab.model.headrest import HeadrestController
+
+# Far point behind each contact surface: the spring-damper length between it and the contact
+# point is the gap to second order in sliding (error s^2 / 2L: 0.1 m slide -> 0.1 mm).
+FAR_DISTANCE = 50.0
+# Penalty that holds the vehicles' x while the occupant settles [N/m].
+SETTLE_HOLD_STIFFNESS = 1.0e8
+
+
+def _v3(xz: np.ndarray | list[float]) -> list[float]:
+    return [float(xz[0]), float(xz[1]), 0.0]
+
+
+def _inertia(izz: float) -> np.ndarray:
+    # planar model: only I_zz (pitch) matters; the others are kept positive and harmless
+    return np.diag([izz, izz, izz])
+
+
+@dataclass
+class Link:
+    """One link of a kinematic tree, in its parent's joint frame at design position."""
+
+    name: str
+    joint: exu.JointType
+    parent: int
+    offset: np.ndarray  # joint position in the parent joint frame [m] (x, z)
+    mass: float = 0.0
+    com: np.ndarray = field(default_factory=lambda: np.zeros(2))  # in this joint's frame [m]
+    inertia: float = 0.0  # about the COM [kg m^2]
+    rotation: float = 0.0  # constant joint-frame rotation from the parent [rad]
+    stiffness: float = 0.0  # joint spring [N/m or N m/rad]
+    damping: float = 0.0  # joint damper [N s/m or N m s/rad]
+    spring_zero: float = 0.0  # joint coordinate at which the spring is relaxed
+
+
+@dataclass
+class Tree:
+    """A kinematic tree being assembled; ``origin`` maps link names to design points."""
+
+    name: str
+    base: np.ndarray
+    links: list[Link] = field(default_factory=list)
+    origin: dict[str, np.ndarray] = field(default_factory=dict)  # joint point, model frame
+    index: dict[str, int] = field(default_factory=dict)
+
+    def add(self, link: Link, parent: str | None, origin: np.ndarray) -> int:
+        link.parent = -1 if parent is None else self.index[parent]
+        parent_origin = self.base if parent is None else self.origin[parent]
+        link.offset = origin - parent_origin
+        self.index[link.name] = len(self.links)
+        self.origin[link.name] = origin
+        self.links.append(link)
+        return self.index[link.name]
+
+    def local(self, link: str, point: np.ndarray) -> np.ndarray:
+        """Model-frame design point -> coordinates in the link's joint frame (no rotations)."""
+        return point - self.origin[link]
+
+
+@dataclass
+class CrashModel:
+    """An assembled model: the Exudyn system and the handles the solver and signals need."""
+
+    system: exu.SystemContainer
+    mbs: exu.MainSystem
+    scenario: object
+    cabin: CabinGeometry
+    vehicle: VehicleGeometry
+    trees: dict[str, Tree]
+    tree_objects: dict[str, int]
+    tree_nodes: dict[str, int]
+    contacts: dict[str, int]  # name -> connector object
+    sensors: dict[str, int]
+    controller: HeadrestController
+    striker_direction: float  # +1 striker heads +x (rear impact), -1 heads -x (frontal)
+    settle_hold: list[tuple[str, int]]  # (tree, coordinate) held during settling
+    initial_velocity: dict[str, float]  # tree -> x velocity [m/s]
+    p: Callable[[str], float]
+
+
+def _combine(parts: list[tuple[float, np.ndarray, float]]) -> tuple[float, np.ndarray, float]:
+    """Mass [kg], COM [m] and I_zz about it [kg m^2] of rigidly joined parts."""
+    mass = sum(m for m, _, _ in parts)
+    com = sum(m * c for m, c, _ in parts) / mass
+    izz = sum(i + m * float(np.sum((c - com) ** 2)) for m, c, i in parts)
+    return mass, com, izz
+
+
+def _vehicle_tree(
+    name: str,
+    p: Callable[[str], float],
+    geometry: VehicleGeometry,
+    cg: np.ndarray,
+    heading: float,
+    body_parts: list[tuple[float, np.ndarray, float]],
+) -> Tree:
+    """Body on x, z, pitch joints plus front and rear axle on suspension prismatics.
+
+    ``heading`` +1 faces +x, -1 faces -x (the geometry is mirrored in x).
+    """
+    mirror = np.array([heading, 1.0])
+    tree = Tree(name, base=np.array([cg[0], 0.0]))
+    tree.add(Link(f"{name}_x", exu.JointType.PrismaticX, -1, np.zeros(2)), None, tree.base)
+    tree.add(Link(f"{name}_z", exu.JointType.PrismaticY, -1, np.zeros(2)), f"{name}_x", cg)
+    mass, com, izz = _combine(body_parts)
+    body = Link(f"{name}_body", exu.JointType.RevoluteZ, -1, np.zeros(2), mass, com * mirror, izz)
+    tree.add(body, f"{name}_z", cg)
+
+    wheel_mass = 2.0 * p("wheels.mass")  # planar axle: both wheels of the axle
+    k_susp = 2.0 * p("wheels.suspension_stiffness")
+    c_susp = 2.0 * p("wheels.suspension_damping")
+    sprung = mass
+    a = p("vehicle_geometry.front_axle_to_cg")
+    wheelbase = p("vehicle_geometry.wheelbase")
+    g = p("environment.gravity")
+    # static axle loads of the sprung mass, so the design ride height is the equilibrium
+    front_load = sprung * g * (wheelbase - a) / wheelbase
+    rear_load = sprung * g * a / wheelbase
+    for axle, point, axis, load in (
+        ("front", geometry.front_axle, geometry.front_suspension_axis, front_load),
+        ("rear", geometry.rear_axle, geometry.rear_suspension_axis, rear_load),
+    ):
+        axis_m = axis * mirror
+        rotation = math.atan2(-axis_m[0], axis_m[1])  # joint y axis along the strut
+        # the strut spring k (zero - q) must push the wheel down (-q) with the axle load at q = 0
+        zero = -load / (k_susp * axis_m[1])
+        tree.add(
+            Link(
+                f"{name}_{axle}_wheel",
+                exu.JointType.PrismaticY,
+                -1,
+                np.zeros(2),
+                mass=wheel_mass,
+                inertia=wheel_mass * geometry.wheel_radius**2 / 2,
+                rotation=rotation,
+                stiffness=k_susp,
+                damping=c_susp,
+                spring_zero=zero,
+            ),
+            f"{name}_body",
+            cg + point * mirror,
+        )
+    return tree
+
+
+def _occupant_links(tree: Tree, p: Callable[[str], float], c: CabinGeometry, active: bool):
+    """Seat back, headrest and occupant links on vehicle 1's body."""
+    deg = "vehicle_1_body"
+    tree.add(
+        Link(
+            "backrest",
+            exu.JointType.RevoluteZ,
+            -1,
+            np.zeros(2),
+            mass=p("interior.upper_seat_mass") + (0.0 if active else p("interior.headrest_mass")),
+            com=0.5 * p("interior.backrest_length") * c.backrest_axis,
+            inertia=p("interior.backrest_inertia"),
+            stiffness=p("interior.backrest_stiffness"),
+            damping=p("interior.backrest_damping"),
+        ),
+        deg,
+        c.backrest_pivot,
+    )
+    if active:
+        tree.add(
+            Link(
+                "headrest",
+                exu.JointType.PrismaticX,
+                -1,
+                np.zeros(2),
+                mass=p("interior.headrest_mass"),
+                inertia=0.01,
+                stiffness=p("headrest.guide_stiffness"),
+                damping=p("headrest.guide_damping"),
+            ),
+            "backrest",
+            c.headrest_centre,
+        )
+    tree.add(Link("pelvis_x", exu.JointType.PrismaticX, -1, np.zeros(2)), deg, c.hpoint)
+    tree.add(Link("pelvis_z", exu.JointType.PrismaticY, -1, np.zeros(2)), "pelvis_x", c.hpoint)
+    tree.add(
+        Link(
+            "lower_body",
+            exu.JointType.RevoluteZ,
+            -1,
+            np.zeros(2),
+            mass=p("occupant.lower_body_mass"),
+            inertia=p("occupant.lower_body_inertia"),
+        ),
+        "pelvis_z",
+        c.hpoint,
+    )
+    tree.add(
+        Link(
+            "upper_body",
+            exu.JointType.RevoluteZ,
+            -1,
+            np.zeros(2),
+            mass=p("occupant.upper_body_mass"),
+            com=c.torso_com - c.lumbar,
+            inertia=p("occupant.upper_body_inertia"),
+            stiffness=p("occupant.lumbar_stiffness"),
+            damping=p("occupant.lumbar_damping"),
+        ),
+        "lower_body",
+        c.lumbar,
+    )
+    parent = "upper_body"
+    for k in range(NECK_JOINTS):
+        is_head = k == NECK_JOINTS - 1
+        joint = c.neck_joints[k]
+        if is_head:
+            mass, com, inertia = p("occupant.head_mass"), c.head_com - joint, p("occupant.head_inertia")
+        else:
+            mass = p("occupant.vertebra_mass")
+            com = 0.5 * (c.neck_joints[k + 1] - joint)
+            inertia = p("occupant.vertebra_inertia")
+        name = "head" if is_head else f"vertebra_{k + 1}"
+        tree.add(
+            Link(
+                name,
+                exu.JointType.RevoluteZ,
+                -1,
+                np.zeros(2),
+                mass=mass,
+                com=com,
+                inertia=inertia,
+                stiffness=p("occupant.neck_stiffness"),
+                damping=p("occupant.neck_damping"),
+            ),
+            parent,
+            joint,
+        )
+        parent = name
+
+
+def _add_tree(mbs: exu.MainSystem, tree: Tree, gravity: float) -> tuple[int, int]:
+    links = tree.links
+    n = len(links)
+    node = mbs.AddNode(eii.NodeGenericODE2(numberOfODE2Coordinates=n, referenceCoordinates=[0.0] * n,
+                                           initialCoordinates=[0.0] * n,
+                                           initialCoordinates_t=[0.0] * n))
+    transformations = []
+    for link in links:
+        c, s = math.cos(link.rotation), math.sin(link.rotation)
+        transformations.append(np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]))
+    # offsets are given in the parent's (unrotated) frame; rotate them into the parent joint
+    # frame where the parent itself has a constant rotation
+    offsets = []
+    for link in links:
+        offset = np.array(_v3(link.offset))
+        if link.parent >= 0 and links[link.parent].rotation != 0.0:
+            offset = transformations[link.parent].T @ offset
+        offsets.append(offset.tolist())
+    obj = mbs.AddObject(
+        eii.ObjectKinematicTree(
+            name=tree.name,
+            nodeNumber=node,
+            gravity=[0.0, -gravity, 0.0],
+            baseOffset=_v3(tree.base),
+            jointTypes=[link.joint for link in links],
+            linkParents=[link.parent for link in links],
+            jointTransformations=exu.Matrix3DList(transformations),
+            jointOffsets=exu.Vector3DList(offsets),
+            linkInertiasCOM=exu.Matrix3DList([_inertia(link.inertia) for link in links]),
+            linkCOMs=exu.Vector3DList([_v3(link.com) for link in links]),
+            linkMasses=[link.mass for link in links],
+            jointPControlVector=[link.stiffness for link in links],
+            jointDControlVector=[link.damping for link in links],
+            jointPositionOffsetVector=[link.spring_zero for link in links],
+            jointVelocityOffsetVector=[0.0] * n,
+            visualization=eii.VObjectKinematicTree(show=False),
+        )
+    )
+    return obj, node
+
+
+class _Markers:
+    """Creates and caches tree markers at design points."""
+
+    def __init__(self, mbs: exu.MainSystem, trees: dict[str, Tree], objects: dict[str, int]):
+        self.mbs, self.trees, self.objects = mbs, trees, objects
+        self.ground = mbs.AddObject(eii.ObjectGround())
+
+    def on(self, tree: str, link: str, point: np.ndarray) -> int:
+        t = self.trees[tree]
+        rotation = t.links[t.index[link]].rotation
+        local = t.local(link, point)
+        if rotation:
+            c, s = math.cos(rotation), math.sin(rotation)
+            local = np.array([c * local[0] + s * local[1], -s * local[0] + c * local[1]])
+        return self.mbs.AddMarker(
+            eii.MarkerKinematicTreeRigid(
+                objectNumber=self.objects[tree],
+                linkNumber=t.index[link],
+                localPosition=_v3(local),
+            )
+        )
+
+    def fixed(self, point: np.ndarray) -> int:
+        return self.mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=self.ground,
+                                                         localPosition=_v3(point)))
+
+
+def _contact_user_function(stiffness: float, damping: float, width: float, kind: str):
+    def spring_force(mbs, t, item, deltaL, deltaL_t, k, d, f):  # noqa: N803 (Exudyn's names)
+        # deltaL is the gap; the connector force is tension-positive, a contact pushes
+        return -contact_force(-deltaL, -deltaL_t, stiffness, damping, width, kind)
+
+    return spring_force
+
+
+def build_model(scenario) -> CrashModel:
+    """Assemble the scenario's bodies, joints and forces into an Exudyn system.
+
+    ``scenario[path]`` must give SI values (see ``crashlab.scenario``).
+    """
+
+    def p(path: str):
+        return scenario[path]
+
+    collision = p("collision.type")
+    if collision not in ("frontal", "rear"):
+        raise ModelError(f"collision.type must be 'frontal' or 'rear', got {collision!r}")
+    active = p("headrest.mode") == "active"
+    vehicle = vehicle_geometry(p)
+    cabin = cabin_geometry(p)
+    g = p("environment.gravity")
+    cg_height = p("vehicle_geometry.cg_height")
+    k_radius = p("vehicle_geometry.pitch_radius_of_gyration")
+
+    # ---- bodies: two vehicles as kinematic trees ------------------------------------------
+    m1 = p("vehicle_1.mass")
+    vehicle_1_parts = [
+        (m1, np.zeros(2), m1 * k_radius**2),
+        (p("interior.dashboard_mass"), cabin.dashboard_face.point, 0.0),
+        (p("interior.lower_seat_mass"), cabin.cushion.point, 0.0),
+    ]
+    if p("interior.airbag_enabled"):
+        vehicle_1_parts.append((p("interior.airbag_mass"), cabin.airbag_face.point, 0.0))
+    struck_cg = np.array([0.0, cg_height])
+    tree_1 = _vehicle_tree("vehicle_1", p, vehicle, struck_cg, 1.0, vehicle_1_parts)
+    # occupant coordinates are given relative to vehicle 1's CG; shift them to the model frame
+    cabin_model = _shift_cabin(cabin, struck_cg)
+    _occupant_links(tree_1, p, cabin_model, active)
+
+    striker_direction = 1.0 if collision == "rear" else -1.0
+    gap = p("collision.initial_gap")
+    if collision == "rear":
+        struck_face = vehicle.rear_bumper
+        striker_front_x = struck_face[0] - gap
+    else:
+        struck_face = vehicle.front_bumper
+        striker_front_x = struck_face[0] + gap
+    striker_cg = np.array([striker_front_x - striker_direction * vehicle.front_bumper[0],
+                           cg_height])
+    m2 = p("vehicle_2.mass")
+    tree_2 = _vehicle_tree("vehicle_2", p, vehicle, striker_cg, striker_direction,
+                           [(m2, np.zeros(2), m2 * k_radius**2)])
+
+    system = exu.SystemContainer()
+    mbs = system.AddSystem()
+    trees = {"vehicle_1": tree_1, "vehicle_2": tree_2}
+    objects, nodes = {}, {}
+    for name, tree in trees.items():
+        objects[name], nodes[name] = _add_tree(mbs, tree, g)
+    markers = _Markers(mbs, trees, objects)
+    contacts: dict[str, int] = {}
+
+    # ---- forces: one-sided contacts (Eq. 14) ----------------------------------------------
+    def contact(name: str, plane_tree: str, plane_link: str, plane: Plane, point_tree: str,
+                point_link: str, point: np.ndarray, radius: float, section: str,
+                smoothing_section: str = "contacts") -> None:
+        far = plane.point - FAR_DISTANCE * plane.normal
+        k, c = p(f"{section}.stiffness"), p(f"{section}.damping")
+        user = _contact_user_function(k, c, p(f"{smoothing_section}.smoothing_width"),
+                                      p(f"{smoothing_section}.smoothing"))
+        # the gap measured when the model is built: distance minus the reference length
+        contacts[name] = mbs.AddObject(
+            eii.ObjectConnectorSpringDamper(
+                name=name,
+                markerNumbers=[markers.on(plane_tree, plane_link, far),
+                               markers.on(point_tree, point_link, point)],
+                referenceLength=FAR_DISTANCE + radius,
+                stiffness=k,
+                damping=c,
+                springForceUserFunction=user,
+                visualization=eii.VSpringDamper(show=False),
+            )
+        )
+
+    c = cabin_model
+    v1 = "vehicle_1"
+    headrest_link = "headrest" if active else "backrest"
+    head_r = c.head_radius
+    contact("contact_head_headrest", v1, headrest_link, c.headrest_face, v1, "head", c.head_com,
+            head_r, "contacts.head_headrest")
+    contact("contact_head_upper_seat", v1, "backrest", c.backrest_face, v1, "head", c.head_com,
+            head_r, "contacts.head_upper_seat")
+    if p("interior.airbag_enabled"):
+        contact("contact_head_airbag", v1, "vehicle_1_body", c.airbag_face, v1, "head",
+                c.head_com, head_r, "contacts.head_airbag")
+    contact("contact_head_dashboard", v1, "vehicle_1_body", c.dashboard_face, v1, "head",
+            c.head_com, head_r, "contacts.head_dashboard")
+    contact("contact_head_upper_body", v1, "upper_body", c.torso_front, v1, "head", c.chin, 0.0,
+            "contacts.head_upper_body")
+    contact("contact_upper_body_dashboard", v1, "vehicle_1_body", c.dashboard_face, v1,
+            "upper_body", c.chest_front, 0.0, "contacts.upper_body_dashboard")
+    for i, point in enumerate(c.pelvis_points):
+        contact(f"contact_lower_body_lower_seat_{'rear' if i == 0 else 'front'}", v1,
+                "vehicle_1_body", c.cushion, v1, "lower_body", point, 0.0,
+                "contacts.lower_body_lower_seat")
+    for i, point in enumerate(c.torso_back_points):
+        contact(f"contact_upper_body_backrest_{'lower' if i == 0 else 'upper'}", v1, "backrest",
+                c.backrest_face, v1, "upper_body", point, 0.0, "contacts.upper_body_backrest")
+
+    # vehicle-vehicle contact: striker's front bumper against the struck car's bumper face
+    struck_face_model = struck_cg + struck_face
+    normal = np.array([-striker_direction, 0.0])
+    striker_bumper = striker_cg + vehicle.front_bumper * np.array([striker_direction, 1.0])
+    contact("contact_vehicle_vehicle", v1, "vehicle_1_body", Plane(struck_face_model, normal),
+            "vehicle_2", "vehicle_2_body", striker_bumper, 0.0, "vehicle_contact",
+            "vehicle_contact")
+
+    # ---- forces: seatbelt (Table 5), longitudinal springs in the vehicle frame (Eq. 5) -----
+    tension_only = bool(p("seatbelt.tension_only"))
+    for belt, link, point in (("torso", "upper_body", c.chest_front), ("lap", "lower_body",
+                                                                        c.lap_point)):
+        k, d = p(f"seatbelt.{belt}_stiffness"), p(f"seatbelt.{belt}_damping")
+        anchor = point + np.array([FAR_DISTANCE, 0.0])  # far ahead: length change = x motion
+        kwargs = {}
+        if tension_only:
+            # a belt resists forward motion only: a one-sided 'contact' with the far anchor
+            kwargs["springForceUserFunction"] = _contact_user_function(k, d, 0.0, "none")
+        contacts[f"seatbelt_{belt}"] = mbs.AddObject(
+            eii.ObjectConnectorSpringDamper(
+                name=f"seatbelt_{belt}",
+                markerNumbers=[markers.on(v1, "vehicle_1_body", anchor), markers.on(v1, link, point)],
+                referenceLength=FAR_DISTANCE,
+                stiffness=k,
+                damping=d,
+                visualization=eii.VSpringDamper(show=False),
+                **kwargs,
+            )
+        )
+
+    # ---- forces: wheel-road contact (Table 7) and optional braking -------------------------
+    k_road, c_road = p("wheels.road_stiffness") * 2.0, p("wheels.road_damping") * 2.0
+    radius = vehicle.wheel_radius
+    for name, tree in trees.items():
+        brake = bool(p(f"{name}.brake.enabled"))
+        brake_start = p(f"{name}.brake.start_time")
+        friction = p(f"{name}.brake.deceleration") / g
+        for axle in ("front", "rear"):
+            link = f"{name}_{axle}_wheel"
+            centre = tree.origin[link]
+            ground = markers.fixed(np.array([0.0, 0.0]))
+            wheel = markers.on(name, link, centre)
+            user = _road_user_function(radius, k_road, c_road, brake, brake_start, friction)
+            contacts[f"road_{name}_{axle}"] = mbs.AddObject(
+                eii.ObjectConnectorCartesianSpringDamper(
+                    name=f"road_{name}_{axle}",
+                    markerNumbers=[ground, wheel],
+                    stiffness=[0.0, k_road, 0.0],
+                    damping=[0.0, c_road, 0.0],
+                    springForceUserFunction=user,
+                    visualization=eii.VCartesianSpringDamper(show=False),
+                )
+            )
+
+    # ---- end stops of the active headrest's guide -----------------------------------------
+    sensors: dict[str, int] = {}
+    controller = HeadrestController(
+        threshold=p("headrest.threshold"),
+        force=p("headrest.force"),
+        cutoff=p("headrest.sensor_filter_cutoff"),
+        delay=p("headrest.activation_delay"),
+        latch=bool(p("headrest.latch")),
+        hold_time=p("headrest.hold_time"),
+        profile=p("headrest.force_profile"),
+        ramp_time=p("headrest.ramp_time"),
+        enabled=active,
+    )
+    sensor_point = struck_cg + np.array([p("headrest.sensor_x"), p("headrest.sensor_z")])
+    sensors["sensor"] = mbs.AddSensor(
+        eii.SensorKinematicTree(
+            objectNumber=objects[v1],
+            linkNumber=tree_1.index["vehicle_1_body"],
+            localPosition=_v3(tree_1.local("vehicle_1_body", sensor_point)),
+            outputVariableType=exu.OutputVariableType.Acceleration,
+            storeInternal=True,
+            writeToFile=False,
+        )
+    )
+    if active:
+        _headrest_actuator(mbs, markers, tree_1, nodes[v1], cabin_model, controller, p)
+
+    # ---- recorded signals ------------------------------------------------------------------
+    sensors["head_acceleration"] = mbs.AddSensor(
+        eii.SensorKinematicTree(
+            objectNumber=objects[v1],
+            linkNumber=tree_1.index["head"],
+            localPosition=_v3(tree_1.local("head", c.head_com)),
+            outputVariableType=exu.OutputVariableType.Acceleration,
+            storeInternal=True,
+            writeToFile=False,
+        )
+    )
+    for name in trees:
+        for suffix, variable in (("q", exu.OutputVariableType.Coordinates),
+                                 ("q_t", exu.OutputVariableType.Coordinates_t),
+                                 ("q_tt", exu.OutputVariableType.Coordinates_tt)):
+            sensors[f"{name}_{suffix}"] = mbs.AddSensor(
+                eii.SensorNode(nodeNumber=nodes[name], outputVariableType=variable,
+                               storeInternal=True, writeToFile=False)
+            )
+    for name, item in contacts.items():
+        sensors[name] = mbs.AddSensor(
+            eii.SensorObject(objectNumber=item, outputVariableType=exu.OutputVariableType.Force,
+                             storeInternal=True, writeToFile=False)
+        )
+
+    settle_hold = [("vehicle_1", tree_1.index["vehicle_1_x"]),
+                   ("vehicle_2", tree_2.index["vehicle_2_x"])]
+    initial_velocity = {
+        "vehicle_1": p("collision.struck_speed"),
+        "vehicle_2": striker_direction * p("collision.striker_speed"),
+    }
+    mbs.Assemble()
+    return CrashModel(system, mbs, scenario, cabin_model, vehicle, trees, objects, nodes,
+                      contacts, sensors, controller, striker_direction, settle_hold,
+                      initial_velocity, p)
+
+
+def _shift_cabin(cabin: CabinGeometry, shift: np.ndarray) -> CabinGeometry:
+    """Cabin geometry moved by ``shift`` [m] (vehicle frame -> model frame at design)."""
+    moved = {}
+    for key, value in cabin.__dict__.items():
+        if isinstance(value, Plane):
+            moved[key] = Plane(value.point + shift, value.normal)
+        elif isinstance(value, np.ndarray) and key not in ("backrest_axis", "backrest_normal",
+                                                             "torso_axis"):
+            moved[key] = value + shift
+        elif isinstance(value, tuple):
+            moved[key] = tuple(v + shift for v in value)
+        else:
+            moved[key] = value
+    return CabinGeometry(**moved)
+
+
+def _road_user_function(radius: float, stiffness: float, damping: float, brake: bool,
+                        brake_start: float, friction: float):
+    zero = [0.0, 0.0, 0.0]
+
+    def road_force(mbs, t, item, displacement, velocity, k, d, offset):
+        penetration = radius - displacement[1]
+        normal = contact_force(penetration, -velocity[1], stiffness, damping, 0.0, "none")
+        if normal == 0.0:
+            return zero
+        longitudinal = 0.0
+        if brake and t >= brake_start:
+            # Coulomb friction regularised over 0.1 m/s so the vehicle stops without chatter
+            longitudinal = friction * normal * math.tanh(velocity[0] / 0.1)
+        # Cartesian connector force acts on marker 1 (the wheel) with the opposite sign
+        return [longitudinal, -normal, 0.0]
+
+    return road_force
+
+
+def _headrest_actuator(mbs, markers: _Markers, tree: Tree, node: int, cabin: CabinGeometry,
+                       controller: HeadrestController, p) -> None:
+    """Actuator load on the headrest (reaction on the backrest) and the guide's end stops."""
+    on_headrest = markers.on("vehicle_1", "headrest", cabin.headrest_centre)
+    on_backrest = markers.on("vehicle_1", "backrest", cabin.headrest_centre)
+
+    def push(mbs, t, load):
+        return [controller.command(t), 0.0, 0.0]
+
+    def react(mbs, t, load):
+        return [-controller.command(t), 0.0, 0.0]
+
+    for marker, user in ((on_headrest, push), (on_backrest, react)):
+        mbs.AddLoad(eii.LoadForceVector(markerNumber=marker, loadVector=[0.0, 0.0, 0.0],
+                                        bodyFixed=True, loadVectorUserFunction=user))
+
+    stroke = p("headrest.stroke")
+    k_stop = p("headrest.stop_stiffness")
+    coordinate = tree.index["headrest"]
+    stop_marker = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=node, coordinate=coordinate))
+    ground_node = mbs.AddNode(eii.NodePointGround())
+    ground_marker = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=ground_node, coordinate=0))
+
+    def end_stops(mbs, t, item, u, v, k, d, offset):
+        if u > stroke:
+            return k_stop * (u - stroke)
+        if u < 0.0:
+            return k_stop * u
+        return 0.0
+
+    mbs.AddObject(eii.CoordinateSpringDamper(markerNumbers=[ground_marker, stop_marker],
+                                             stiffness=k_stop, springForceUserFunction=end_stops,
+                                             visualization=eii.VCoordinateSpringDamper(show=False)))

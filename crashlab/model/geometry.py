@@ -1,0 +1,204 @@
+"""Design geometry of vehicles, seat and occupant, in the vehicle frame.
+
+Pure functions of the scenario: no Exudyn here. Vehicle frame: x forward, z up, origin at the
+body's centre of mass, metres. Angles in radians.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from crashlab.errors import ModelError
+
+Param = Callable[[str], float]
+NECK_JOINTS = 5  # T1, three intervertebral joints, occipital condyle: four vertebrae between
+
+
+def unit(angle: float) -> np.ndarray:
+    """Unit vector at ``angle`` [rad] from the x axis, in the x-z plane."""
+    return np.array([np.cos(angle), np.sin(angle)])
+
+
+@dataclass(frozen=True)
+class VehicleGeometry:
+    """One vehicle's points in its own frame [m] (forward is +x)."""
+
+    front_axle: np.ndarray
+    rear_axle: np.ndarray
+    front_bumper: np.ndarray
+    rear_bumper: np.ndarray
+    ground_z: float
+    wheel_radius: float
+    front_suspension_axis: np.ndarray  # unit vector, up and back by the caster angle
+    rear_suspension_axis: np.ndarray
+
+
+def vehicle_geometry(p: Param) -> VehicleGeometry:
+    """Axles, bumpers and suspension axes from ``vehicle_geometry.*`` [m, rad]."""
+    g = "vehicle_geometry."
+    a, wheelbase = p(g + "front_axle_to_cg"), p(g + "wheelbase")
+    h, r = p(g + "cg_height"), p(g + "wheel_radius")
+    z_bumper = p(g + "bumper_height") - h
+    caster = p(g + "caster_angle")
+    return VehicleGeometry(
+        front_axle=np.array([a, r - h]),
+        rear_axle=np.array([a - wheelbase, r - h]),
+        front_bumper=np.array([a + p(g + "front_overhang"), z_bumper]),
+        rear_bumper=np.array([a - wheelbase - p(g + "rear_overhang"), z_bumper]),
+        ground_z=-h,
+        wheel_radius=r,
+        front_suspension_axis=np.array([-np.sin(caster), np.cos(caster)]),
+        rear_suspension_axis=np.array([0.0, 1.0]),
+    )
+
+
+@dataclass(frozen=True)
+class Plane:
+    """A contact surface: a point on it and its outward unit normal, in a body's frame [m]."""
+
+    point: np.ndarray
+    normal: np.ndarray
+
+
+@dataclass(frozen=True)
+class CabinGeometry:
+    """Seat, interior and seated occupant at design position, vehicle-1 frame [m, rad]."""
+
+    hpoint: np.ndarray
+    cushion: Plane
+    cushion_front: np.ndarray
+    cushion_rear: np.ndarray
+    backrest_pivot: np.ndarray
+    backrest_axis: np.ndarray  # unit vector from pivot to top
+    backrest_normal: np.ndarray  # forward unit normal of the backrest face
+    backrest_face: Plane
+    backrest_top: np.ndarray
+    headrest_centre: np.ndarray
+    headrest_face: Plane
+    dashboard_face: Plane
+    airbag_face: Plane
+    lumbar: np.ndarray
+    t1: np.ndarray
+    torso_axis: np.ndarray
+    torso_com: np.ndarray
+    torso_back_points: tuple[np.ndarray, np.ndarray]
+    chest_front: np.ndarray
+    torso_front: Plane  # chest surface, for the chin contact
+    neck_joints: tuple[np.ndarray, ...]  # NECK_JOINTS points from T1 to the occipital condyle
+    head_com: np.ndarray
+    chin: np.ndarray
+    pelvis_points: tuple[np.ndarray, np.ndarray]
+    lap_point: np.ndarray
+    head_radius: float
+
+
+def cabin_geometry(p: Param) -> CabinGeometry:
+    """Seat and seated occupant from ``interior.*`` and ``occupant.*``.
+
+    The backrest face passes through the torso's back (contact gap zero at design) and the
+    headrest face stands ``interior.backset`` behind the back of the head, facing forward.
+    Raises ModelError where the numbers describe no possible seat.
+    """
+    i, o = "interior.", "occupant."
+    hpoint = np.array([p(i + "seat_reference_x"), p(i + "seat_reference_z")])
+    recline = p(i + "backrest_angle")
+    backrest_axis = np.array([-np.sin(recline), np.cos(recline)])
+    backrest_normal = np.array([np.cos(recline), np.sin(recline)])
+    pivot = hpoint + np.array([p(i + "backrest_pivot_x"), p(i + "backrest_pivot_z")])
+
+    cushion_z = hpoint[1] + p(i + "cushion_height")
+    cushion = Plane(np.array([hpoint[0], cushion_z]), np.array([0.0, 1.0]))
+    pelvis_points = (
+        np.array([hpoint[0] - 0.10, cushion_z]),
+        np.array([hpoint[0] + 0.10, cushion_z]),
+    )
+
+    lumbar = hpoint + p(o + "lumbar_height") * backrest_axis
+    torso_length, depth = p(o + "torso_length"), p(o + "torso_depth")
+    t1 = lumbar + torso_length * backrest_axis
+    torso_com = lumbar + 0.5 * torso_length * backrest_axis
+    back = tuple(
+        lumbar + s * torso_length * backrest_axis - 0.5 * depth * backrest_normal
+        for s in (0.15, 0.70)
+    )
+    chest_front = lumbar + 0.6 * torso_length * backrest_axis + 0.5 * depth * backrest_normal
+    backrest_face = Plane(back[0], backrest_normal)
+    torso_front = Plane(chest_front, backrest_normal)
+
+    neck_length = p(o + "neck_length")
+    up = np.array([0.0, 1.0])
+    neck = tuple(t1 + k * neck_length / (NECK_JOINTS - 1) * up for k in range(NECK_JOINTS))
+    head_com = neck[-1] + np.array([p(o + "head_cg_forward"), p(o + "head_cg_up")])
+    head_radius = p(o + "head_radius")
+    chin = head_com + np.array([0.6, -0.8]) * head_radius
+
+    headrest_centre_z = pivot[1] + p(i + "headrest_height") * backrest_axis[1]
+    headrest_x = head_com[0] - head_radius - p(i + "backset")
+    headrest_centre = np.array([headrest_x, headrest_centre_z])
+    headrest_face = Plane(headrest_centre, np.array([1.0, 0.0]))
+
+    backrest_top = pivot + p(i + "backrest_length") * backrest_axis
+    dashboard_face = Plane(np.array([p(i + "dashboard_x"), head_com[1] - 0.3]), np.array([-1.0, 0]))
+    airbag_face = Plane(np.array([p(i + "airbag_x"), head_com[1]]), np.array([-1.0, 0.0]))
+
+    geometry = CabinGeometry(
+        hpoint=hpoint,
+        cushion=cushion,
+        cushion_front=np.array([hpoint[0] + 0.30, cushion_z]),
+        cushion_rear=np.array([pivot[0], cushion_z]),
+        backrest_pivot=pivot,
+        backrest_axis=backrest_axis,
+        backrest_normal=backrest_normal,
+        backrest_face=backrest_face,
+        backrest_top=backrest_top,
+        headrest_centre=headrest_centre,
+        headrest_face=headrest_face,
+        dashboard_face=dashboard_face,
+        airbag_face=airbag_face,
+        lumbar=lumbar,
+        t1=t1,
+        torso_axis=backrest_axis,
+        torso_com=torso_com,
+        torso_back_points=back,  # type: ignore[arg-type]
+        chest_front=chest_front,
+        torso_front=torso_front,
+        neck_joints=neck,
+        head_com=head_com,
+        chin=chin,
+        pelvis_points=pelvis_points,
+        lap_point=hpoint + np.array([0.10, 0.0]),
+        head_radius=head_radius,
+    )
+    check_cabin(geometry)
+    return geometry
+
+
+def check_cabin(g: CabinGeometry) -> None:
+    """Reject layouts in which the occupant would start inside the interior [m]."""
+    head_front = g.head_com[0] + g.head_radius
+    if abs(g.headrest_centre[1] - g.head_com[1]) > 0.15:
+        raise ModelError(
+            "impossible geometry: the headrest centre is "
+            f"{1000 * (g.headrest_centre[1] - g.head_com[1]):+.0f} mm from the head's height; "
+            "expected within 150 mm (check interior.headrest_height)"
+        )
+    if g.dashboard_face.point[0] <= max(head_front, g.chest_front[0]):
+        raise ModelError(
+            "impossible geometry: interior.dashboard_x puts the dashboard behind the head or "
+            f"chest (dashboard at x = {g.dashboard_face.point[0]:.3f} m, head front at "
+            f"{head_front:.3f} m)"
+        )
+    if g.airbag_face.point[0] <= head_front:
+        raise ModelError(
+            "impossible geometry: interior.airbag_x puts the airbag face behind the front of "
+            f"the head (airbag at x = {g.airbag_face.point[0]:.3f} m, head front at "
+            f"{head_front:.3f} m)"
+        )
+    if g.backrest_pivot[0] >= g.hpoint[0]:
+        raise ModelError(
+            "impossible geometry: the backrest pivot must lie behind the H-point "
+            "(interior.backrest_pivot_x < 0)"
+        )

@@ -1,0 +1,553 @@
+"""Loading scenario files: YAML, ``extends`` merging, overrides, validation, ``Scenario``.
+
+Each file is first flattened into dotted leaves (``headrest.force``), each remembering its
+raw text, its source and the file it came from; merging a chain of ``extends`` is then a
+dict update (a deep merge, as every leaf position is known from the schema), and a problem
+found later can still name the file that wrote the offending value.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import json
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+import yaml
+
+from crashlab.errors import ScenarioError
+from crashlab.scenario.schema import FIELDS, META_KEYS, SCHEMA, SECTIONS, Field, node_at
+from crashlab.scenario.schema import consistency_problems as _consistency_problems
+from crashlab.scenario.units import parse_quantity
+
+OVERRIDE_FILE = "--set"
+OVERRIDE_SOURCE = "command line (--set)"
+_LEAF_KEYS = ("value", "source")
+_TRUE = {"true", "yes", "on", "1"}
+_FALSE = {"false", "no", "off", "0"}
+
+Value = float | int | str | bool | list[float]
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One resolved leaf.
+
+    ``value`` is SI (float) for quantities and numbers, a list of floats [unit] for lists, the
+    raw bool/str otherwise; ``unit`` is the SI unit ('' for non-numeric and dimensionless);
+    ``given`` the text as written ("33 km/h"); ``source`` where it comes from.
+    """
+
+    path: str
+    value: Value
+    unit: str
+    given: str
+    source: str
+
+
+@dataclass(frozen=True)
+class _Raw:
+    """A leaf before parsing: raw YAML value, its source and the file label it came from."""
+
+    value: Any
+    source: str
+    origin: str
+
+
+# --------------------------------------------------------------------------------------------
+# Suggestions
+
+
+_ALL_PATHS: tuple[str, ...] = tuple(SECTIONS) + tuple(FIELDS)
+
+
+def suggest(path: str) -> str | None:
+    """The valid dotted path closest to ``path`` (a typo or a key in the wrong section)."""
+    parts = path.split(".")
+    # A key written in the wrong section: the same leaf name elsewhere beats a near sibling.
+    last = parts[-1]
+    same = [p for p in _ALL_PATHS if p.rsplit(".", 1)[-1] == last and p != path]
+    if same:
+        return same[0]
+    # Walk down the valid prefix, then fix the first bad component among its siblings.
+    node: Any = SCHEMA
+    for i, part in enumerate(parts):
+        if isinstance(node, dict) and part in node:
+            node = node[part]
+            continue
+        if isinstance(node, dict):
+            close = difflib.get_close_matches(part, list(node), n=1, cutoff=0.6)
+            if close:
+                candidate = ".".join([*parts[:i], close[0], *parts[i + 1 :]])
+                if node_at(candidate) is not None:
+                    return candidate
+                return ".".join([*parts[:i], close[0]])
+        break
+    close = difflib.get_close_matches(path, _ALL_PATHS, n=1, cutoff=0.6)
+    return close[0] if close else None
+
+
+def _unknown(path: str, file: str) -> ScenarioError:
+    hint = suggest(path)
+    if hint:
+        return ScenarioError(f"unknown key; did you mean '{hint}'?", file=file, field=path)
+    parent = path.rsplit(".", 1)[0] if "." in path else ""
+    node = node_at(parent) if parent else SCHEMA
+    keys = list(node) if isinstance(node, dict) else []
+    if not parent:
+        keys = [*META_KEYS, *keys]
+    return ScenarioError(f"unknown key; valid keys here: {', '.join(keys)}", file=file, field=path)
+
+
+# --------------------------------------------------------------------------------------------
+# Reading files
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that rejects duplicate keys (safe_load silently keeps the last one)."""
+
+
+def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> Any:
+    seen: set[Any] = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key '{key}'", key_node.start_mark
+            )
+        seen.add(key)
+    return loader.construct_mapping(node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(
+    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+    _construct_mapping,  # type: ignore[arg-type]
+)
+
+
+def _read_yaml(path: Path) -> dict[str, Any]:
+    """Parse one file; every failure is a ScenarioError naming the file (and line)."""
+    if not path.exists():
+        raise ScenarioError("scenario file not found", file=path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise ScenarioError(f"cannot read file: {reason}", file=path) from None
+    try:
+        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = exc.problem or exc.context or "syntax error"
+        raise ScenarioError(f"invalid YAML{where}: {problem}", file=path) from None
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"invalid YAML: {exc}", file=path) from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ScenarioError(
+            f"expected a mapping of sections at the top level, got {type(data).__name__}",
+            file=path,
+        )
+    return data
+
+
+def _collect(
+    data: Mapping[Any, Any], node: Mapping[str, Any], prefix: str, label: str, out: dict[str, _Raw]
+) -> None:
+    """Flatten ``data`` against the schema ``node`` into ``out`` (dotted path -> _Raw)."""
+    for key, val in data.items():
+        path = f"{prefix}{key}"
+        if not isinstance(key, str) or key not in node:
+            raise _unknown(path, label)
+        spec = node[key]
+        if not isinstance(spec, Field):
+            if val is None:  # "headrest:" with nothing under it
+                continue
+            if not isinstance(val, dict):
+                raise ScenarioError(
+                    f"expected a section with keys {', '.join(spec)}, got {val!r}",
+                    file=label,
+                    field=path,
+                )
+            _collect(val, spec, f"{path}.", label, out)
+            continue
+        if isinstance(val, dict):
+            for k in val:
+                if k not in _LEAF_KEYS:
+                    sub = f"{path}.{k}"
+                    close = difflib.get_close_matches(str(k), _LEAF_KEYS, n=1, cutoff=0.6)
+                    hint = (
+                        f"did you mean '{path}.{close[0]}'?"
+                        if close
+                        else ("a value is '<number> <unit>' or {value: ..., source: ...}")
+                    )
+                    raise ScenarioError(f"unknown key; {hint}", file=label, field=sub)
+            if "value" not in val:
+                raise ScenarioError(
+                    "missing 'value'; expected {value: '<number> <unit>', source: '...'}",
+                    file=label,
+                    field=path,
+                )
+            source = val.get("source")
+            if source is None:
+                source = f"scenario {label}"
+            elif not isinstance(source, str):
+                raise ScenarioError(
+                    f"source must be text, got {source!r}", file=label, field=f"{path}.source"
+                )
+            out[path] = _Raw(val["value"], source, label)
+        else:
+            out[path] = _Raw(val, f"scenario {label}", label)
+
+
+def _load_chain(path: Path, stack: tuple[Path, ...]) -> tuple[dict[str, _Raw], dict[str, Any]]:
+    """Raw leaves of ``path`` merged over its ``extends`` chain, and its own meta keys."""
+    resolved = path.resolve()
+    if resolved in stack:
+        chain = " -> ".join(p.name for p in (*stack, resolved))
+        raise ScenarioError(f"circular extends: {chain}", file=path.name, field="extends")
+    data = _read_yaml(path)
+    label = path.name
+    meta = {k: data.pop(k) for k in META_KEYS if k in data}
+    for key in ("name", "description", "extends"):
+        if key in meta and meta[key] is not None and not isinstance(meta[key], str):
+            raise ScenarioError(f"must be text, got {meta[key]!r}", file=label, field=key)
+    own: dict[str, _Raw] = {}
+    _collect(data, SCHEMA, "", label, own)
+    merged: dict[str, _Raw] = {}
+    extends = meta.get("extends")
+    if extends:
+        parent = path.parent / extends
+        if not parent.exists():
+            raise ScenarioError(
+                f"base scenario '{extends}' not found (looked for {parent})",
+                file=label,
+                field="extends",
+            )
+        merged, _ = _load_chain(parent, (*stack, resolved))
+    merged.update(own)  # the scenario's own leaves win over its base
+    return merged, meta
+
+
+# --------------------------------------------------------------------------------------------
+# Overrides
+
+
+def parse_override(text: str) -> tuple[str, str]:
+    """Split ``"headrest.force=400 N"`` into ``("headrest.force", "400 N")``."""
+    if not isinstance(text, str) or "=" not in text:
+        raise ScenarioError(
+            f"bad override '{text}': expected 'path=value' (e.g. 'headrest.force=400 N')",
+            file=OVERRIDE_FILE,
+        )
+    path, value = (s.strip() for s in text.split("=", 1))
+    if not path or not value:
+        raise ScenarioError(
+            f"bad override '{text}': expected 'path=value' (e.g. 'headrest.force=400 N')",
+            file=OVERRIDE_FILE,
+        )
+    return path, value
+
+
+Overrides = Iterable[str] | Mapping[str, Any] | None
+
+
+def _override_pairs(overrides: Overrides) -> list[tuple[str, Any]]:
+    if overrides is None:
+        return []
+    if isinstance(overrides, Mapping):
+        return [(str(k), v) for k, v in overrides.items()]
+    if isinstance(overrides, str):  # a lone string would otherwise be split into characters
+        overrides = [overrides]
+    return [parse_override(o) for o in overrides]
+
+
+def _apply_overrides(
+    raw: dict[str, _Raw], meta: dict[str, Any], overrides: Overrides
+) -> tuple[dict[str, _Raw], dict[str, Any]]:
+    raw, meta = dict(raw), dict(meta)
+    for path, value in _override_pairs(overrides):
+        if path in FIELDS:
+            raw[path] = _Raw(value, OVERRIDE_SOURCE, OVERRIDE_FILE)
+        elif path in ("name", "description"):
+            meta[path] = str(value)
+        elif path in SECTIONS:
+            first = next(p for p in FIELDS if p.startswith(path + "."))
+            raise ScenarioError(
+                f"is a section, not a value; set one of its fields, e.g. '{first}'",
+                file=OVERRIDE_FILE,
+                field=path,
+            )
+        else:
+            raise _unknown(path, OVERRIDE_FILE)
+    return raw, meta
+
+
+# --------------------------------------------------------------------------------------------
+# Parsing leaves
+
+
+def _parse_leaf(path: str, spec: Field, raw: _Raw) -> Parameter:
+    """Turn one raw leaf into a Parameter (SI value), or raise a ScenarioError."""
+    val, file = raw.value, raw.origin
+
+    def fail(message: str) -> ScenarioError:
+        return ScenarioError(message, file=file, field=path)
+
+    if spec.kind == "quantity":
+        si = parse_quantity(val, spec.unit, file=file, field=path)
+        problem = spec.bound_problem(si)
+        if problem:
+            raise fail(f"{problem}, got '{val}'")
+        return Parameter(path, si, spec.unit, str(val).strip(), raw.source)
+    if spec.kind == "bool":
+        if isinstance(val, str) and val.strip().lower() in _TRUE | _FALSE:
+            val = val.strip().lower() in _TRUE
+        if not isinstance(val, bool):
+            raise fail(f"expected true or false, got {val!r}")
+        return Parameter(path, val, "", "true" if val else "false", raw.source)
+    if spec.kind == "enum":
+        text = val.strip() if isinstance(val, str) else val
+        if text not in spec.choices:
+            close = difflib.get_close_matches(str(text), spec.choices, n=1, cutoff=0.6)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise fail(f"expected one of {', '.join(spec.choices)}, got {val!r}{hint}")
+        return Parameter(path, text, "", text, raw.source)
+    if spec.kind == "number":
+        if isinstance(val, bool):
+            raise fail(f"expected a number, got {val!r}")
+        number = parse_quantity(val, "", file=file, field=path)
+        problem = spec.bound_problem(number)
+        if problem:
+            raise fail(f"{problem}, got {val!r}")
+        return Parameter(path, number, "", str(val).strip(), raw.source)
+    if spec.kind == "floats":
+        items = val
+        if isinstance(items, str):  # from --set: "[0, 0.05]" or "0, 0.05"
+            text = items.strip()
+            items = yaml.safe_load(text if text.startswith("[") else f"[{text}]")
+        if not isinstance(items, list):
+            raise fail(f"expected a list of times, e.g. [0.0, 0.05], got {val!r}")
+        values: list[float] = []
+        for i, item in enumerate(items):
+            item_path = f"{path}[{i}]"
+            if isinstance(item, bool):
+                raise ScenarioError(f"expected a number, got {item!r}", file=file, field=item_path)
+            if isinstance(item, (int, float)):
+                x = parse_quantity(item, "", file=file, field=item_path)  # bare: in spec.unit
+            else:
+                x = parse_quantity(item, spec.unit, file=file, field=item_path)
+            problem = spec.bound_problem(x)
+            if problem:
+                raise ScenarioError(f"{problem}, got {item!r}", file=file, field=item_path)
+            values.append(x)
+        given = yaml.safe_dump(items, default_flow_style=True).strip()
+        return Parameter(path, values, spec.unit, given, raw.source)
+    # string
+    if not isinstance(val, str):
+        raise fail(f"expected text, got {val!r}")
+    return Parameter(path, val, "", val, raw.source)
+
+
+def _build(
+    raw: dict[str, _Raw], meta: dict[str, Any], *, file: Path | None, label: str, stem: str
+) -> Scenario:
+    """Validate merged raw leaves into a Scenario."""
+    missing = [p for p in FIELDS if p not in raw]
+    if missing:
+        more = missing[1:]
+        tail = ""
+        if more:
+            shown = ", ".join(f"'{p}'" for p in more[:5])
+            tail = f"; also missing {shown}" + (
+                f" and {len(more) - 5} more" if len(more) > 5 else ""
+            )
+        raise ScenarioError(
+            f"required field is missing{tail} (state it, or add 'extends: base.yaml')",
+            file=label,
+            field=missing[0],
+        )
+    params = {p: _parse_leaf(p, spec, raw[p]) for p, spec in FIELDS.items()}
+    problems = _consistency_problems(
+        {p: x.value for p, x in params.items()}, {p: x.given for p, x in params.items()}
+    )
+    if problems:
+        path, message = problems[0]
+        raise ScenarioError(message, file=raw[path].origin, field=path)
+    name = meta.get("name") or stem
+    description = meta.get("description") or ""
+    return Scenario(name=name, file=file, description=description, parameters=params, _raw=raw)
+
+
+def load_scenario(path: str | Path, overrides: Overrides = None) -> Scenario:
+    """Load a scenario file, merge its ``extends`` chain, apply ``overrides``, validate.
+
+    ``overrides`` is a list of ``"path=value"`` strings (``--set``) or a mapping
+    path -> value text. Every problem raises one ``ScenarioError``.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise ScenarioError("is a directory, expected a scenario YAML file", file=path)
+    raw, meta = _load_chain(path, ())
+    raw, meta = _apply_overrides(raw, meta, overrides)
+    return _build(raw, meta, file=path, label=path.name, stem=path.stem)
+
+
+# --------------------------------------------------------------------------------------------
+# Scenario
+
+
+def _canonical(value: Value) -> Any:
+    """Value in a form whose JSON is stable: floats to 12 significant digits, -0 as 0."""
+    if isinstance(value, bool) or isinstance(value, str):
+        return value
+    if isinstance(value, list):
+        return [_canonical(v) for v in value]
+    x = float(value)
+    return "0" if x == 0 else f"{x:.12g}"
+
+
+class Scenario:
+    """A validated scenario: every parameter resolved to SI, each with its source.
+
+    Index with dotted paths: ``sc["headrest.force"]`` is 400.0 [N].
+    """
+
+    def __init__(
+        self,
+        *,
+        name: str,
+        file: Path | None,
+        description: str,
+        parameters: dict[str, Parameter],
+        _raw: dict[str, _Raw] | None = None,
+    ) -> None:
+        self.name = name
+        self.file = file
+        self.description = description
+        self.parameters = parameters
+        self._raw = (
+            _raw
+            if _raw is not None
+            else {
+                p: _Raw(x.given if x.unit or isinstance(x.value, list) else x.value, x.source, "")
+                for p, x in parameters.items()
+            }
+        )
+
+    # -- access ------------------------------------------------------------------------------
+
+    def __getitem__(self, path: str) -> Value:
+        """SI value of the leaf at ``path`` (raw value for bool/enum/string)."""
+        try:
+            return self.parameters[path].value
+        except KeyError:
+            raise _unknown(path, self._label) from None
+
+    def __contains__(self, path: object) -> bool:
+        return path in self.parameters
+
+    def section(self, prefix: str) -> dict[str, Value]:
+        """SI values under a section, keyed by the rest of the path ("brake.enabled")."""
+        if prefix not in SECTIONS:
+            raise _unknown(prefix, self._label)
+        n = len(prefix) + 1
+        return {p[n:]: x.value for p, x in self.parameters.items() if p.startswith(prefix + ".")}
+
+    @property
+    def collision_type(self) -> str:
+        """Collision type: 'frontal' or 'rear'."""
+        return str(self.parameters["collision.type"].value)
+
+    @property
+    def _label(self) -> str:
+        return self.file.name if self.file else self.name
+
+    # -- derived scenarios -------------------------------------------------------------------
+
+    def with_overrides(self, overrides: Overrides) -> Scenario:
+        """A new Scenario with ``overrides`` (``["a.b=1 m"]`` or ``{"a.b": "1 m"}``) applied."""
+        meta = {"name": self.name, "description": self.description}
+        raw, meta = _apply_overrides(self._raw, meta, overrides)
+        stem = self.file.stem if self.file else self.name
+        return _build(raw, meta, file=self.file, label=self._label, stem=stem)
+
+    # -- export ------------------------------------------------------------------------------
+
+    def resolved_dict(self) -> dict[str, Any]:
+        """Nested dict of the resolved scenario in the written units, with sources.
+
+        Has no ``extends``: it loads back standalone to an identical Scenario.
+        """
+        out: dict[str, Any] = {"name": self.name, "description": self.description}
+        for path, par in self.parameters.items():
+            spec = FIELDS[path]
+            if spec.kind in ("quantity", "number"):
+                value: Any = par.given if spec.kind == "quantity" else par.value
+            elif spec.kind == "floats":
+                value = yaml.safe_load(par.given)  # the list as written (numbers or "50 ms")
+            else:
+                value = par.value
+            node = out
+            *parents, leaf = path.split(".")
+            for part in parents:
+                node = node.setdefault(part, {})
+            node[leaf] = {"value": value, "source": par.source}
+        return out
+
+    def to_yaml(self) -> str:
+        """YAML text of :meth:`resolved_dict` (a standalone scenario file)."""
+        header = f"# crashlab resolved scenario '{self.name}'"
+        if self.file:
+            header += f" (from {self.file.name})"
+        body = yaml.safe_dump(self.resolved_dict(), sort_keys=False, allow_unicode=True, width=100)
+        return f"{header}\n{body}"
+
+    def hash(self) -> str:
+        """sha256 hex of the SI values (not name, description, sources or written text)."""
+        canon = {p: _canonical(x.value) for p, x in sorted(self.parameters.items())}
+        text = json.dumps(canon, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+    def parameter_table(self) -> pd.DataFrame:
+        """One row per leaf: path, value (SI), unit, given, source.
+
+        Lists are shown as comma-separated text so the table writes to a spreadsheet cell.
+        """
+        rows = [
+            {
+                "path": x.path,
+                "value": ", ".join(f"{v:g}" for v in x.value)
+                if isinstance(x.value, list)
+                else x.value,
+                "unit": x.unit,
+                "given": x.given,
+                "source": x.source,
+            }
+            for x in self.parameters.values()
+        ]
+        return pd.DataFrame(rows, columns=["path", "value", "unit", "given", "source"])
+
+    # -- dunder ------------------------------------------------------------------------------
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Scenario):
+            return NotImplemented
+        return (self.name, self.description, self.parameters) == (
+            other.name,
+            other.description,
+            other.parameters,
+        )
+
+    __hash__ = None  # type: ignore[assignment]  # mutable-ish container; use .hash()
+
+    def __repr__(self) -> str:
+        return (
+            f"Scenario(name={self.name!r}, type={self.collision_type!r}, hash={self.hash()[:12]})"
+        )

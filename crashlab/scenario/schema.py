@@ -1,0 +1,346 @@
+"""The scenario schema: every field of ``scenarios/base.yaml`` with its SI unit and limits.
+
+A declarative table rather than pydantic models: the loader walks it to reject unknown keys
+with a suggestion, parse each leaf with the right unit and name the dotted path in every
+message. Cross-field ("impossible geometry") checks are in :func:`consistency_problems`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, Literal
+
+Kind = Literal["quantity", "bool", "enum", "number", "floats", "string"]
+
+
+@dataclass(frozen=True)
+class Field:
+    """One leaf of the schema.
+
+    ``unit`` is the SI unit of a quantity (pint-readable, e.g. "N*m/rad"), or of the items of
+    a ``floats`` list; '' otherwise. ``lo``/``hi`` bound the SI value (``*_open``: strict);
+    ``limits`` is how the bounds are written in messages when SI would be unfriendly (angles).
+    """
+
+    kind: Kind
+    unit: str = ""
+    choices: tuple[str, ...] = ()
+    lo: float | None = None
+    lo_open: bool = False
+    hi: float | None = None
+    hi_open: bool = False
+    limits: str = ""
+
+    def bound_problem(self, value: float) -> str | None:
+        """Message if ``value`` (SI) is outside the bounds, else None."""
+        u = f" {self.unit}" if self.unit else ""
+        bad_lo = self.lo is not None and (value <= self.lo if self.lo_open else value < self.lo)
+        bad_hi = self.hi is not None and (value >= self.hi if self.hi_open else value > self.hi)
+        if not (bad_lo or bad_hi):
+            return None
+        if self.limits:
+            return f"must be {self.limits}"
+        if self.lo is not None and self.hi is not None:
+            return f"must be between {self.lo:g}{u} and {self.hi:g}{u}"
+        if bad_lo:
+            if self.lo == 0:
+                return "must be positive (> 0)" if self.lo_open else "must not be negative (>= 0)"
+            return f"must be {'>' if self.lo_open else '>='} {self.lo:g}{u}"
+        return f"must be {'<' if self.hi_open else '<='} {self.hi:g}{u}"
+
+
+def q(unit: str, lo: float | None = None, lo_open: bool = False, **kw: Any) -> Field:
+    """A quantity field in SI ``unit``."""
+    return Field("quantity", unit=unit, lo=lo, lo_open=lo_open, **kw)
+
+
+def pos(unit: str) -> Field:
+    """A strictly positive quantity."""
+    return q(unit, 0.0, True)
+
+
+def nonneg(unit: str) -> Field:
+    """A non-negative quantity."""
+    return q(unit, 0.0, False)
+
+
+def enum(*choices: str) -> Field:
+    """One of ``choices`` (text, case-sensitive)."""
+    return Field("enum", choices=choices)
+
+
+BOOL = Field("bool")
+STRING = Field("string")
+
+_DEG = math.pi / 180.0
+
+
+def _contact() -> dict[str, Field]:
+    return {"stiffness": pos("N/m"), "damping": nonneg("N*s/m")}
+
+
+def _brake() -> dict[str, Field]:
+    return {"enabled": BOOL, "start_time": nonneg("s"), "deceleration": nonneg("m/s^2")}
+
+
+SCHEMA: dict[str, Any] = {
+    "collision": {
+        "type": enum("frontal", "rear"),
+        "striker_speed": pos("m/s"),
+        "struck_speed": nonneg("m/s"),
+        "initial_gap": nonneg("m"),
+        "duration": pos("s"),
+    },
+    "environment": {"gravity": nonneg("m/s^2")},
+    "vehicle_geometry": {
+        "front_axle_to_cg": pos("m"),
+        "wheelbase": pos("m"),
+        "front_overhang": pos("m"),
+        "rear_overhang": pos("m"),
+        "cg_height": pos("m"),
+        "bumper_height": pos("m"),
+        "wheel_radius": pos("m"),
+        "pitch_radius_of_gyration": pos("m"),
+        "caster_angle": q("rad", -45 * _DEG, hi=45 * _DEG, limits="between -45 deg and 45 deg"),
+    },
+    "vehicle_1": {"mass": pos("kg"), "brake": _brake()},
+    "vehicle_2": {"mass": pos("kg"), "brake": _brake()},
+    "wheels": {
+        "mass": pos("kg"),
+        "suspension_stiffness": pos("N/m"),
+        "suspension_damping": nonneg("N*s/m"),
+        "road_stiffness": pos("N/m"),
+        "road_damping": nonneg("N*s/m"),
+    },
+    "vehicle_contact": {
+        "stiffness": pos("N/m"),
+        "damping": nonneg("N*s/m"),
+        "smoothing": enum("none", "linear", "smoothstep"),
+        "smoothing_width": nonneg("m"),
+    },
+    "interior": {
+        "dashboard_mass": pos("kg"),
+        "airbag_mass": pos("kg"),
+        "lower_seat_mass": pos("kg"),
+        "upper_seat_mass": pos("kg"),
+        "headrest_mass": pos("kg"),
+        "airbag_enabled": BOOL,
+        "seat_reference_x": q("m"),
+        "seat_reference_z": q("m"),
+        "cushion_height": q("m"),
+        "backrest_pivot_x": q("m"),
+        "backrest_pivot_z": q("m"),
+        "backrest_angle": q("rad", -90 * _DEG, hi=90 * _DEG, limits="between -90 deg and 90 deg"),
+        "backrest_length": pos("m"),
+        "backrest_inertia": pos("kg*m^2"),
+        "backrest_stiffness": pos("N*m/rad"),
+        "backrest_damping": nonneg("N*m*s/rad"),
+        "headrest_height": pos("m"),
+        "backset": nonneg("m"),
+        "dashboard_x": q("m"),
+        "airbag_x": q("m"),
+    },
+    "occupant": {
+        "lower_body_mass": pos("kg"),
+        "upper_body_mass": pos("kg"),
+        "vertebra_mass": pos("kg"),
+        "head_mass": pos("kg"),
+        "lower_body_inertia": pos("kg*m^2"),
+        "upper_body_inertia": pos("kg*m^2"),
+        "vertebra_inertia": pos("kg*m^2"),
+        "head_inertia": pos("kg*m^2"),
+        "lumbar_height": nonneg("m"),
+        "torso_length": pos("m"),
+        "torso_depth": pos("m"),
+        "neck_length": pos("m"),
+        "head_cg_forward": q("m"),
+        "head_cg_up": q("m"),
+        "head_radius": pos("m"),
+        "lumbar_stiffness": pos("N*m/rad"),
+        "lumbar_damping": nonneg("N*m*s/rad"),
+        "neck_stiffness": pos("N*m/rad"),
+        "neck_damping": nonneg("N*m*s/rad"),
+    },
+    "seatbelt": {
+        "tension_only": BOOL,
+        # Non-negative, not positive: 0 N/m is a legitimate "unbelted" study.
+        "torso_stiffness": nonneg("N/m"),
+        "torso_damping": nonneg("N*s/m"),
+        "lap_stiffness": nonneg("N/m"),
+        "lap_damping": nonneg("N*s/m"),
+    },
+    "contacts": {
+        "head_headrest": _contact(),
+        "head_upper_seat": _contact(),
+        "head_airbag": _contact(),
+        "head_upper_body": _contact(),
+        "head_dashboard": _contact(),
+        "upper_body_dashboard": _contact(),
+        "lower_body_lower_seat": _contact(),
+        "upper_body_backrest": _contact(),
+        "smoothing": enum("none", "linear", "smoothstep"),
+        "smoothing_width": nonneg("m"),
+    },
+    "headrest": {
+        "mode": enum("passive", "active"),
+        "sensor_x": q("m"),
+        "sensor_z": q("m"),
+        "sensor_filter_cutoff": nonneg("Hz"),
+        "threshold": pos("m/s^2"),
+        "force": nonneg("N"),
+        "force_profile": enum("step", "ramp"),
+        "ramp_time": nonneg("s"),
+        "activation_delay": nonneg("s"),
+        "latch": BOOL,
+        "hold_time": nonneg("s"),
+        "guide_stiffness": pos("N/m"),
+        "guide_damping": nonneg("N*s/m"),
+        "stroke": pos("m"),
+        "stop_stiffness": pos("N/m"),
+    },
+    "solver": {
+        "method": enum("generalized_alpha", "trapezoidal", "ode23", "rk33", "rk44", "dopri5"),
+        "step": pos("s"),
+        "spectral_radius": Field("number", lo=0.0, hi=1.0),
+        "relative_tolerance": Field("number", lo=0.0, lo_open=True),
+        "absolute_tolerance": Field("number", lo=0.0, lo_open=True),
+    },
+    "settle": {"method": enum("static", "dynamic", "none")},
+    "output": {
+        "sample_rate": pos("Hz"),
+        "spreadsheet_sample_rate": pos("Hz"),
+        "plots": BOOL,
+        # Times [s]: bare numbers are seconds, or "<number> <unit>" strings per item.
+        "kinematics_times": Field("floats", unit="s", lo=0.0),
+    },
+}
+
+# Top-level keys that are not parameters.
+META_KEYS: tuple[str, ...] = ("name", "description", "extends")
+
+
+def _flatten(node: Mapping[str, Any], prefix: str = "") -> dict[str, Field]:
+    out: dict[str, Field] = {}
+    for key, spec in node.items():
+        path = f"{prefix}{key}"
+        if isinstance(spec, Field):
+            out[path] = spec
+        else:
+            out.update(_flatten(spec, f"{path}."))
+    return out
+
+
+def _sections(node: Mapping[str, Any], prefix: str = "") -> list[str]:
+    out: list[str] = []
+    for key, spec in node.items():
+        if not isinstance(spec, Field):
+            out.append(f"{prefix}{key}")
+            out.extend(_sections(spec, f"{prefix}{key}."))
+    return out
+
+
+FIELDS: dict[str, Field] = _flatten(SCHEMA)
+"""Every leaf by dotted path, in base.yaml order."""
+
+SECTIONS: tuple[str, ...] = tuple(_sections(SCHEMA))
+"""Every section (non-leaf) by dotted path."""
+
+
+def node_at(path: str) -> Any:
+    """The schema node (section dict or Field) at a dotted path, or None."""
+    node: Any = SCHEMA
+    for part in path.split(".") if path else []:
+        if not isinstance(node, dict) or part not in node:
+            return None
+        node = node[part]
+    return node
+
+
+def consistency_problems(
+    values: Mapping[str, Any], given: Mapping[str, str]
+) -> list[tuple[str, str]]:
+    """Cross-field checks on SI ``values``; returns (field path, message) pairs.
+
+    ``given`` holds the texts as written, quoted in the messages so the user sees their own
+    units.
+    """
+    v, g = values, given
+    problems: list[tuple[str, str]] = []
+
+    def need(ok: bool, path: str, message: str) -> None:
+        if not ok:
+            problems.append((path, message))
+
+    vg = "vehicle_geometry."
+    need(
+        v[vg + "front_axle_to_cg"] < v[vg + "wheelbase"],
+        vg + "front_axle_to_cg",
+        f"impossible geometry: front_axle_to_cg ({g[vg + 'front_axle_to_cg']}) must be less "
+        f"than vehicle_geometry.wheelbase ({g[vg + 'wheelbase']})",
+    )
+    need(
+        v[vg + "wheel_radius"] < v[vg + "cg_height"],
+        vg + "wheel_radius",
+        f"impossible geometry: wheel_radius ({g[vg + 'wheel_radius']}) must be less than "
+        f"vehicle_geometry.cg_height ({g[vg + 'cg_height']})",
+    )
+    need(
+        v[vg + "bumper_height"] < 2.0 * v[vg + "cg_height"],
+        vg + "bumper_height",
+        f"impossible geometry: bumper_height ({g[vg + 'bumper_height']}) must be less than "
+        f"2 * vehicle_geometry.cg_height ({g[vg + 'cg_height']})",
+    )
+    # The headrest sits on the backrest; 0.3 m above its top is already an extreme post.
+    need(
+        v["interior.headrest_height"] <= v["interior.backrest_length"] + 0.3,
+        "interior.headrest_height",
+        f"impossible geometry: headrest_height ({g['interior.headrest_height']}) must be at "
+        f"most interior.backrest_length ({g['interior.backrest_length']}) + 0.3 m",
+    )
+    need(
+        v["interior.airbag_x"] < v["interior.dashboard_x"],
+        "interior.airbag_x",
+        f"impossible geometry: airbag_x ({g['interior.airbag_x']}) must be behind (less than) "
+        f"interior.dashboard_x ({g['interior.dashboard_x']})",
+    )
+    need(
+        v["interior.dashboard_x"] > v["interior.seat_reference_x"],
+        "interior.dashboard_x",
+        f"impossible geometry: dashboard_x ({g['interior.dashboard_x']}) must be ahead of "
+        f"interior.seat_reference_x ({g['interior.seat_reference_x']})",
+    )
+    duration = v["collision.duration"]
+    need(
+        v["solver.step"] < duration,
+        "solver.step",
+        f"step ({g['solver.step']}) must be shorter than collision.duration "
+        f"({g['collision.duration']})",
+    )
+    need(
+        v["output.spreadsheet_sample_rate"] <= v["output.sample_rate"],
+        "output.spreadsheet_sample_rate",
+        f"spreadsheet_sample_rate ({g['output.spreadsheet_sample_rate']}) must not exceed "
+        f"output.sample_rate ({g['output.sample_rate']})",
+    )
+    late = [t for t in v["output.kinematics_times"] if t > duration]
+    need(
+        not late,
+        "output.kinematics_times",
+        f"times {', '.join(f'{t:g} s' for t in late)} lie after collision.duration "
+        f"({g['collision.duration']}); expected times within [0, duration]",
+    )
+    for sec in ("vehicle_contact", "contacts"):
+        need(
+            v[f"{sec}.smoothing"] == "none" or v[f"{sec}.smoothing_width"] > 0,
+            f"{sec}.smoothing_width",
+            f"must be positive when {sec}.smoothing is '{v[f'{sec}.smoothing']}'; "
+            "set the width or use smoothing: none",
+        )
+    need(
+        v["headrest.force_profile"] != "ramp" or v["headrest.ramp_time"] > 0,
+        "headrest.ramp_time",
+        "must be positive when headrest.force_profile is 'ramp'",
+    )
+    return problems

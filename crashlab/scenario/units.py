@@ -1,0 +1,140 @@
+"""Quantity parsing: "<number> <unit>" text to an SI magnitude, with pint.
+
+One module-level ``UnitRegistry`` (pint quantities from different registries do not mix).
+Two pint habits are corrected here because they would silently give wrong physics:
+
+* ``g`` is the gram in pint; a crash engineer writing "0.8 g" for a deceleration means
+  standard gravity, so where an acceleration is expected ``g``/``g0``/``g_n`` are read as
+  standard gravity (9.80665 m/s^2).
+* pint treats the radian as dimensionless, so "1.5 N*m" would pass as a torsional stiffness
+  and "25" as an angle. Angles and quantities per angle must therefore name their angle unit
+  (deg or rad) explicitly; the exponent of the angle unit is checked separately.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import pint
+
+from crashlab.errors import ScenarioError
+
+ureg = pint.UnitRegistry()
+
+# Unit names (pint's canonical spelling, possibly prefixed: "milliradian") that are angles.
+_ANGLE_SUFFIXES = ("radian", "degree", "arcminute", "arcsecond", "turn", "revolution", "gradian")
+
+# One example per SI unit used by the schema, quoted in error messages.
+EXAMPLES: dict[str, str] = {
+    "m/s": "33 km/h",
+    "m": "100 mm",
+    "s": "10 ms",
+    "m/s^2": "0.8 g",
+    "kg": "1236 kg",
+    "N": "400 N",
+    "N/m": "30000 N/m",
+    "N*s/m": "3000 N*s/m",
+    "rad": "25 deg",
+    "N*m/rad": "1.5 N*m/deg",
+    "N*m*s/rad": "0.02 N*m*s/deg",
+    "kg*m^2": "1.0e-4 kg*m^2",
+    "Hz": "10 kHz",
+}
+
+# "g", "g0", "g_n", "g_0" as a whole token (not the g of "kg"), possibly glued to the number.
+_GRAVITY_TOKEN = re.compile(r"(?<![A-Za-z_])(?:g|g0|g_n|g_0)(?![A-Za-z_0-9])")
+_STARTS_WITH_NUMBER = re.compile(r"^[+-]?(?:\d|\.\d)")
+_ACCELERATION = ureg.Unit("m/s^2").dimensionality
+
+
+def _angle_exponent(items: object) -> float:
+    """Sum of the exponents of the angle units in pint ``unit_items()`` pairs."""
+    return sum(exp for name, exp in items if name.endswith(_ANGLE_SUFFIXES))  # type: ignore[attr-defined]
+
+
+def _expectation(expected_unit: str, example: str | None) -> str:
+    example = example or EXAMPLES.get(expected_unit)
+    what = f"a quantity in {expected_unit}" if expected_unit else "a number"
+    return f"expected {what} (e.g. '{example}')" if example else f"expected {what}"
+
+
+def parse_quantity(
+    text: str | float | int,
+    expected_unit: str,
+    *,
+    file: str | Path | None,
+    field: str | None,
+    example: str | None = None,
+) -> float:
+    """Parse ``text`` ("33 km/h") and return its magnitude in ``expected_unit`` (SI).
+
+    ``expected_unit`` is a pint-readable SI unit such as "m/s", "N*m/rad" or "" for a
+    dimensionless number (then a bare number is accepted). Raises ``ScenarioError`` naming
+    ``file`` and ``field`` on a missing or wrong unit, a missing angle unit or an unreadable
+    text.
+    """
+    expect = _expectation(expected_unit, example)
+    if isinstance(text, bool) or not isinstance(text, (str, int, float)):
+        raise ScenarioError(f"{expect}, got {text!r}", file=file, field=field)
+    if isinstance(text, (int, float)):
+        if expected_unit:
+            raise ScenarioError(f"missing unit: {expect}, got '{text}'", file=file, field=field)
+        return _finite(float(text), text, file, field)
+    s = text.strip()
+    if not s:
+        raise ScenarioError(f"empty value: {expect}", file=file, field=field)
+    try:
+        bare = float(s)
+    except ValueError:
+        bare = None
+    if bare is not None:
+        if expected_unit:
+            raise ScenarioError(f"missing unit: {expect}, got '{s}'", file=file, field=field)
+        return _finite(bare, s, file, field)
+    if not _STARTS_WITH_NUMBER.match(s):
+        raise ScenarioError(f"missing number: {expect}, got '{s}'", file=file, field=field)
+
+    target = ureg.Unit(expected_unit) if expected_unit else ureg.dimensionless
+    expr = s
+    if target.dimensionality == _ACCELERATION:
+        expr = _GRAVITY_TOKEN.sub(" standard_gravity", s)
+    try:
+        q = ureg.parse_expression(expr)
+    except pint.errors.UndefinedUnitError as exc:
+        names = ", ".join(f"'{n}'" for n in sorted(exc.unit_names)) if exc.unit_names else "?"
+        raise ScenarioError(
+            f"unknown unit {names} in '{s}'; {expect}", file=file, field=field
+        ) from None
+    except Exception:  # pint's tokenizer raises assorted types on garbage input
+        raise ScenarioError(
+            f"cannot read '{s}' as a quantity; {expect}", file=file, field=field
+        ) from None
+    if not isinstance(q, ureg.Quantity):  # e.g. "2*3": a plain number after evaluation
+        q = ureg.Quantity(float(q))
+
+    if q.dimensionality != target.dimensionality:
+        raise ScenarioError(f"{expect}, got '{s}' ({q.units})", file=file, field=field)
+    want_angle = _angle_exponent(ureg.Quantity(1, target).unit_items())
+    got_angle = _angle_exponent(q.unit_items())
+    if want_angle != got_angle:
+        if want_angle and not got_angle:
+            raise ScenarioError(
+                f"missing angle unit: {expect}, got '{s}' ({q.units}); "
+                "write the angle explicitly (deg or rad)",
+                file=file,
+                field=field,
+            )
+        raise ScenarioError(f"{expect}, got '{s}' ({q.units})", file=file, field=field)
+    try:
+        value = float(q.to(target).magnitude)
+    except Exception:  # offset units (degC) and the like
+        raise ScenarioError(f"cannot convert '{s}'; {expect}", file=file, field=field) from None
+    return _finite(value, s, file, field)
+
+
+def _finite(value: float, text: object, file: str | Path | None, field: str | None) -> float:
+    if not math.isfinite(value):
+        raise ScenarioError(f"value must be finite, got '{text}'", file=file, field=field)
+    return value

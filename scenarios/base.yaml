@@ -1,0 +1,166 @@
+# crashlab base scenario: the paper's tables, written once.
+#
+# Paper: Radu, Tolea, Beles, Scurt, Tusinean, "Design and Validation of an Active Headrest
+# System with Integrated Sensing in Rear-End Crash Scenarios", Sensors 2025, 25, 4291.
+#
+# Every numeric parameter is {value: "<number> <unit>", source: "..."}; the unit is the one the
+# paper writes, converted to SI when the scenario is loaded. A source is a table or equation of
+# the paper, or "assumed: ..." / "calibrated: ..." with the reason. A scenario that extends this
+# file states only what differs (a plain "<number> <unit>" there takes the scenario file as its
+# source).
+#
+# Frames: planar (sagittal) model. Vehicle frame: x forward, z up, origin at the body's centre
+# of mass. Vehicle 1 is the struck car with the occupant, vehicle 2 the striker.
+
+name: base
+description: Paper's Tables 3-7 and the documented geometry; extended by the shipped scenarios.
+
+collision:
+  type: rear                      # frontal | rear (Section 4)
+  striker_speed: {value: 33 km/h, source: "Table 4 (33 km/h rear validation case)"}
+  struck_speed: {value: 0 km/h, source: "Table 4 (vehicle 1 stationary)"}
+  initial_gap: {value: 0 mm, source: "assumed: contact starts at t = 0, the usual time zero of crash data (ISO/TS 18571 alignment on first contact)"}
+  duration: {value: 1.0 s, source: "assumed: the paper's plots span about 1 s"}
+
+environment:
+  gravity: {value: 9.81 m/s^2, source: "Table 4"}
+
+# Both vehicles have identical geometry (Section 3.1, Figure 3). Figure 4 shows but does not list
+# the dimensions: average mid-size sedan values (paper ref. [50], 'standard sedan class').
+vehicle_geometry:
+  front_axle_to_cg: {value: 1.10 m, source: "assumed: mid-size sedan, about 60/40 front/rear static axle load"}
+  wheelbase: {value: 2.75 m, source: "assumed: mid-size sedan average"}
+  front_overhang: {value: 0.95 m, source: "assumed: mid-size sedan average (length 4.70 m)"}
+  rear_overhang: {value: 1.00 m, source: "assumed: mid-size sedan average (length 4.70 m)"}
+  cg_height: {value: 0.55 m, source: "assumed: sedan body centre of mass above ground"}
+  bumper_height: {value: 0.50 m, source: "assumed: upper end of the 16-20 in bumper zone (US Part 581)"}
+  wheel_radius: {value: 0.31 m, source: "assumed: 205/55 R16 tyre"}
+  pitch_radius_of_gyration: {value: 1.25 m, source: "assumed: gives I_yy of about 2,000-2,400 kg*m^2, typical of sedans"}
+  caster_angle: {value: 4 deg, source: "Table 4 (front suspension axis inclination)"}
+
+vehicle_1:
+  mass: {value: 1236 kg, source: "Table 3 (M_1, body without interior and wheels)"}
+  brake:
+    enabled: false
+    start_time: {value: 0.3 s, source: "assumed"}
+    deceleration: {value: 0.8 g, source: "assumed: full braking on dry road"}
+
+vehicle_2:
+  mass: {value: 1450 kg, source: "Table 3 (M_2)"}
+  brake:
+    enabled: false
+    start_time: {value: 0.25 s, source: "assumed: the paper's striker braked after impact (Section 4.2)"}
+    deceleration: {value: 0.8 g, source: "assumed: full braking on dry road"}
+
+wheels:
+  mass: {value: 20 kg, source: "Table 3 (M_w, per wheel)"}
+  suspension_stiffness: {value: 30000 N/m, source: "Table 5 (vehicle suspension, per wheel)"}
+  suspension_damping: {value: 3000 N*s/m, source: "Table 5 (vehicle suspension, per wheel)"}
+  road_stiffness: {value: 100000 N/m, source: "Table 7 (wheels-road surface, per wheel)"}
+  road_damping: {value: 100000 N*s/m, source: "Table 7 (wheels-road surface, per wheel)"}
+
+vehicle_contact:
+  stiffness: {value: 500000 N/m, source: "Table 7 (vehicle 1-vehicle 2)"}
+  damping: {value: 80000 N*s/m, source: "Table 7 (vehicle 1-vehicle 2)"}
+  # Eq. 14: f = s(d) (k d + b d'). The paper does not give s(d); a smoothstep over this
+  # penetration width keeps the damping term from jumping to b*v at first contact.
+  smoothing: smoothstep           # none | linear | smoothstep
+  smoothing_width: {value: 310 mm, source: "calibrated: peak crush at 35 km/h equals the Table 8 EES average deformation of 0.217 m (two-mass model of Table 3 masses, Table 7 k and b)"}
+
+interior:
+  dashboard_mass: {value: 50 kg, source: "Table 3 (M_dnh)"}
+  airbag_mass: {value: 0.5 kg, source: "Table 3 (M_arb)"}
+  lower_seat_mass: {value: 46 kg, source: "Table 3 (M_ls)"}
+  upper_seat_mass: {value: 35 kg, source: "Table 3 (M_us)"}
+  headrest_mass: {value: 3 kg, source: "Table 3 (M_hr)"}
+  airbag_enabled: false           # frontal validation case: true (Section 4.1)
+  seat_reference_x: {value: -100 mm, source: "Section 3.1, Figure 4 (seat reference 100 mm rearward of the vehicle reference point)"}
+  seat_reference_z: {value: -20 mm, source: "assumed: H-point about 0.53 m above ground, sedan front seat"}
+  cushion_height: {value: -100 mm, source: "assumed: cushion surface 0.10 m below the H-point (pelvis depth)"}
+  backrest_pivot_x: {value: -120 mm, source: "assumed: recliner pivot behind the H-point"}
+  backrest_pivot_z: {value: -50 mm, source: "assumed: recliner pivot below the H-point"}
+  backrest_angle: {value: 25 deg, source: "assumed: SAE J826 design torso angle of 25 deg"}
+  backrest_length: {value: 0.62 m, source: "assumed: seat back height of a sedan front seat"}
+  backrest_inertia: {value: 4.0 kg*m^2, source: "assumed: 35 kg over 0.62 m, about the pivot"}
+  backrest_stiffness: {value: 200 N*m/deg, source: "Table 5 (upper seat-lower seat)"}
+  backrest_damping: {value: 10 N*m*s/deg, source: "Table 5 (upper seat-lower seat)"}
+  headrest_height: {value: 0.80 m, source: "assumed: headrest centre along the backrest from the pivot, level with the head centre of mass"}
+  backset: {value: 60 mm, source: "assumed: typical sedan backset (IIHS geometry 'good' below 70 mm)"}
+  dashboard_x: {value: 0.45 m, source: "assumed: dashboard/steering-wheel face 0.55 m ahead of the H-point (vehicle-frame x)"}
+  airbag_x: {value: 0.05 m, source: "assumed: deployed airbag rear face about 0.25 m ahead of the face (vehicle-frame x)"}
+
+occupant:
+  # 50th percentile male, total 71 kg without limbs (Table 3); segment sizes and inertias from
+  # the Hybrid III 50th male where the paper gives none.
+  lower_body_mass: {value: 25 kg, source: "Table 3 (M_LB)"}
+  upper_body_mass: {value: 40 kg, source: "Table 3 (M_UB)"}
+  vertebra_mass: {value: 0.2 kg, source: "Table 3 (M_n, each of 4)"}
+  head_mass: {value: 5 kg, source: "Table 3 (M_h)"}
+  lower_body_inertia: {value: 0.35 kg*m^2, source: "assumed: 25 kg block of 0.3 m x 0.3 m"}
+  upper_body_inertia: {value: 1.0 kg*m^2, source: "assumed: 40 kg torso 0.50 m x 0.25 m"}
+  vertebra_inertia: {value: 1.0e-4 kg*m^2, source: "assumed: 0.2 kg disc of 30 mm radius"}
+  head_inertia: {value: 0.025 kg*m^2, source: "assumed: Hybrid III 50th head I_yy about 0.023-0.025 kg*m^2"}
+  lumbar_height: {value: 0.10 m, source: "assumed: lumbar joint above the H-point along the torso"}
+  torso_length: {value: 0.45 m, source: "assumed: lumbar joint to T1, seated 50th male"}
+  torso_depth: {value: 0.24 m, source: "assumed: chest depth, 50th male"}
+  neck_length: {value: 0.125 m, source: "assumed: T1 to occipital condyle, 50th male (5 joints, 4 vertebrae)"}
+  head_cg_forward: {value: 0.02 m, source: "assumed: Hybrid III head CG ahead of the occipital condyle"}
+  head_cg_up: {value: 0.05 m, source: "assumed: Hybrid III head CG above the occipital condyle"}
+  head_radius: {value: 0.095 m, source: "assumed: half of a 0.19 m head length"}
+  lumbar_stiffness: {value: 0.5 N*m/deg, source: "Table 5 (upper body-lower body)"}
+  lumbar_damping: {value: 0.05 N*m*s/deg, source: "Table 5 (upper body-lower body)"}
+  neck_stiffness: {value: 1.5 N*m/deg, source: "Table 5 (head-neck), applied at each of the 5 neck joints"}
+  neck_damping: {value: 0.02 N*m*s/deg, source: "Table 5 (head-neck), applied at each of the 5 neck joints"}
+
+seatbelt:
+  tension_only: false             # the paper's belt is a linear spring (Table 5, Eq. 5)
+  torso_stiffness: {value: 50000 N/m, source: "Table 5 (seatbelt)"}
+  torso_damping: {value: 1000 N*s/m, source: "Table 5 (seatbelt)"}
+  lap_stiffness: {value: 50000 N/m, source: "Table 5 (seatbelt), also for the lap part"}
+  lap_damping: {value: 1000 N*s/m, source: "Table 5 (seatbelt), also for the lap part"}
+
+contacts:
+  # Table 7; all one-sided (push, never pull), Eq. 14 with the smoothing below.
+  head_headrest: {stiffness: {value: 8000 N/m, source: "Table 7"}, damping: {value: 100 N*s/m, source: "Table 7"}}
+  head_upper_seat: {stiffness: {value: 10000 N/m, source: "Table 7"}, damping: {value: 1000 N*s/m, source: "Table 7"}}
+  head_airbag: {stiffness: {value: 8000 N/m, source: "Table 7"}, damping: {value: 10 N*s/m, source: "Table 7"}}
+  head_upper_body: {stiffness: {value: 10000 N/m, source: "Table 7"}, damping: {value: 1000 N*s/m, source: "Table 7"}}
+  head_dashboard: {stiffness: {value: 100000 N/m, source: "Table 7"}, damping: {value: 1000 N*s/m, source: "Table 7"}}
+  upper_body_dashboard: {stiffness: {value: 100000 N/m, source: "Table 7"}, damping: {value: 1000 N*s/m, source: "Table 7"}}
+  lower_body_lower_seat: {stiffness: {value: 10000 N/m, source: "Table 7"}, damping: {value: 1000 N*s/m, source: "Table 7"}}
+  upper_body_backrest: {stiffness: {value: 50000 N/m, source: "assumed: not in Table 7 (Table 1 item 4 has no value); stiff enough to hold the torso within a few cm under the pulse"}, damping: {value: 1000 N*s/m, source: "assumed: as the other occupant contacts of Table 7"}}
+  smoothing: smoothstep
+  smoothing_width: {value: 5 mm, source: "assumed: short transition that removes the damping jump at touch-down"}
+
+headrest:
+  mode: passive                   # passive (fixed to the backrest) | active (Section 3.4)
+  sensor_x: {value: -2.40 m, source: "assumed: near the rear bumper (Section 5), 0.25 m inside it"}
+  sensor_z: {value: 0.0 m, source: "assumed: at body CG height"}
+  sensor_filter_cutoff: {value: 0 Hz, source: "assumed: 0 means no filter, as Eq. 13 compares the raw signal"}
+  threshold: {value: 50 m/s^2, source: "Eq. 13 (a_thresh)"}
+  force: {value: 400 N, source: "calibrated: F_max is not given; sized to move the headrest to the head within the stroke"}
+  force_profile: step             # step | ramp
+  ramp_time: {value: 10 ms, source: "assumed: used only with force_profile: ramp"}
+  activation_delay: {value: 0 ms, source: "assumed: Eq. 13 applies the force as soon as the threshold is crossed"}
+  latch: true
+  hold_time: {value: 1.0 s, source: "assumed: once fired the actuator stays on for the whole event"}
+  guide_stiffness: {value: 8000 N/m, source: "Eqs. 10-12 (k_hr, the paper reuses the Table 7 head-headrest value)"}
+  guide_damping: {value: 100 N*s/m, source: "Eqs. 10-12 (d_hr, the paper reuses the Table 7 head-headrest value)"}
+  stroke: {value: 60 mm, source: "assumed: stroke of production active head restraints (40-60 mm)"}
+  stop_stiffness: {value: 1.0e6 N/m, source: "assumed: stiff end stop at the stroke limit"}
+
+solver:
+  method: generalized_alpha       # generalized_alpha | trapezoidal | ode23 | rk33 | rk44 | dopri5
+  step: {value: 1 ms, source: "calibrated: peak head acceleration within 1% of a half-step run (benchmarks/)"}
+  spectral_radius: 0.8            # generalized-alpha numerical damping (1 = none)
+  relative_tolerance: 1.0e-6      # for the adaptive explicit methods (ode23, dopri5)
+  absolute_tolerance: 1.0e-8
+
+settle:
+  method: static                  # static | dynamic | none
+
+output:
+  sample_rate: {value: 10 kHz, source: "ISO/TS 18571 validation sampling"}
+  spreadsheet_sample_rate: {value: 2 kHz, source: "Section 3.1 (the paper's DAQ sampled at 2 kHz)"}
+  plots: true
+  kinematics_times: [0.0, 0.05, 0.10, 0.15, 0.20, 0.30]

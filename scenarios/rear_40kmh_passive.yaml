@@ -1,0 +1,11 @@
+# Rear-end impact at 40 km/h, passive headrest: one of the six runs of the paper's parametric
+# study (Section 5, passive vs. active headrest at 20, 31 and 40 km/h).
+extends: base.yaml
+name: rear_40kmh_passive
+description: Rear-end impact at 40 km/h, passive headrest (Section 5).
+
+collision:
+  type: rear
+  striker_speed: {value: 40 km/h, source: "Section 5 (parametric study)"}
+headrest:
+  mode: {value: passive, source: "Section 5 (passive headrest)"}
