@@ -72,12 +72,18 @@ def settle(model: CrashModel, method: str = "static") -> dict[str, np.ndarray]:
     settings = exu.SimulationSettings()
     _quiet(settings)
     if method == "static":
-        settings.staticSolver.numberOfLoadSteps = 1
-        settings.staticSolver.newton.relativeTolerance = 1e-10
-        settings.staticSolver.newton.absoluteTolerance = 1e-10
+        settings.staticSolver.numberOfLoadSteps = 10
+        settings.staticSolver.newton.relativeTolerance = 1e-8
+        settings.staticSolver.newton.absoluteTolerance = 1e-6
         settings.staticSolver.newton.maxIterations = 50
         settings.staticSolver.adaptiveStep = True
-        ok = mbs.SolveStatic(settings)
+        # contacts touching at zero gap have zero stiffness (smoothstep): a small
+        # mass-proportional term keeps the first Newton step's Jacobian regular
+        settings.staticSolver.stabilizerODE2term = 1.0
+        try:
+            ok = mbs.SolveStatic(settings)
+        except Exception:  # Exudyn raises its own SolverError after printing
+            ok = False
     else:  # dynamic: let it come to rest with the impact solver's integrator
         settings.timeIntegration.endTime = 1.0
         settings.timeIntegration.numberOfSteps = 500

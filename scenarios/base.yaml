@@ -19,7 +19,7 @@ collision:
   type: rear                      # frontal | rear (Section 4)
   striker_speed: {value: 33 km/h, source: "Table 4 (33 km/h rear validation case)"}
   struck_speed: {value: 0 km/h, source: "Table 4 (vehicle 1 stationary)"}
-  initial_gap: {value: 0 mm, source: "assumed: contact starts at t = 0, the usual time zero of crash data (ISO/TS 18571 alignment on first contact)"}
+  contact_time: {value: 50 ms, source: "assumed: first vehicle contact at 0.05 s, where the paper's impact phase starts (Section 4.1, Figs. 10-12); the vehicles start this far apart at their closing speed"}
   duration: {value: 1.0 s, source: "assumed: the paper's plots span about 1 s"}
 
 environment:
@@ -104,6 +104,7 @@ occupant:
   torso_length: {value: 0.45 m, source: "assumed: lumbar joint to T1, seated 50th male"}
   torso_depth: {value: 0.24 m, source: "assumed: chest depth, 50th male"}
   neck_length: {value: 0.125 m, source: "assumed: T1 to occipital condyle, 50th male (5 joints, 4 vertebrae)"}
+  neck_angle: {value: 15 deg, source: "assumed: neck leaning forward of vertical in a normal seated posture (50th male, torso at 25 deg)"}
   head_cg_forward: {value: 0.02 m, source: "assumed: Hybrid III head CG ahead of the occipital condyle"}
   head_cg_up: {value: 0.05 m, source: "assumed: Hybrid III head CG above the occipital condyle"}
   head_radius: {value: 0.095 m, source: "assumed: half of a 0.19 m head length"}

@@ -52,9 +52,9 @@ _GROUP_STYLE = {
 # --------------------------------------------------------------------------------------------
 # helpers
 # --------------------------------------------------------------------------------------------
-def _figure(width: float = 6.4, height: float = 3.6) -> Figure:
+def _figure(width: float = 6.4, height: float = 3.6, layout: str | None = "constrained") -> Figure:
     """A Figure [inches] with its own Agg canvas (not registered with pyplot)."""
-    fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
+    fig = Figure(figsize=(width, height), dpi=DPI, layout=layout)
     FigureCanvasAgg(fig)
     return fig
 
@@ -297,7 +297,14 @@ def kinematics_figure(result: RunResult) -> Figure:
     n = len(indices)
     panel_w = 1.9  # [in]
     panel_h = panel_w * (z_hi - z_lo) / (x_hi - x_lo)
-    fig = _figure(max(panel_w * n + 0.6, 4.0), min(panel_h + 1.1, 8.0))
+    width, height = max(panel_w * n + 0.7, 4.0), min(panel_h + 1.3, 8.0)
+    # Fixed margins [in] instead of constrained layout: half the time for six panels, and the
+    # panels are all alike, so there is nothing for a layout engine to balance.
+    fig = _figure(width, height, layout=None)
+    fig.subplots_adjust(
+        left=0.55 / width, right=1 - 0.1 / width, bottom=0.8 / height, top=1 - 0.55 / height,
+        wspace=0.08,
+    )  # fmt: skip
     axes = fig.subplots(1, n, squeeze=False)[0]
     for k, (ax, i) in enumerate(zip(axes, indices, strict=True)):
         for g, pts in groups.items():
@@ -327,7 +334,7 @@ def kinematics_figure(result: RunResult) -> Figure:
             ax.set_ylabel("z [m]")
         else:
             ax.tick_params(labelleft=False)
-    fig.legend(loc="outside lower center", ncol=3, fontsize="small", frameon=False)
+    fig.legend(loc="lower center", ncol=3, fontsize="small", frameon=False)
     fig.suptitle(_title(result, "kinematics (vehicle-1 frame, x forward)"), fontsize="medium")
     return fig
 

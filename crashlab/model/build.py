@@ -377,7 +377,9 @@ def build_model(scenario) -> CrashModel:
     _occupant_links(tree_1, p, cabin_model, active)
 
     striker_direction = 1.0 if collision == "rear" else -1.0
-    gap = p("collision.initial_gap")
+    # vehicle 1 moves forward (+x); the striker comes from behind (rear) or ahead (frontal)
+    closing_speed = p("collision.striker_speed") - striker_direction * p("collision.struck_speed")
+    gap = max(closing_speed, 0.0) * p("collision.contact_time")
     if collision == "rear":
         struck_face = vehicle.rear_bumper
         striker_front_x = struck_face[0] - gap
@@ -403,7 +405,17 @@ def build_model(scenario) -> CrashModel:
     def contact(name: str, plane_tree: str, plane_link: str, plane: Plane, point_tree: str,
                 point_link: str, point: np.ndarray, radius: float, section: str,
                 smoothing_section: str = "contacts") -> None:
-        far = plane.point - FAR_DISTANCE * plane.normal
+        # the far point sits behind the contact point's foot on the surface, so the
+        # spring length is the gap exactly at design and to second order in sliding
+        gap = float(np.dot(point - plane.point, plane.normal)) - radius
+        if gap < -1e-9:
+            raise ModelError(
+                f"impossible geometry: {name.removeprefix('contact_')} starts "
+                f"{-1000 * gap:.1f} mm inside its contact surface (check interior.* and "
+                "occupant.* dimensions)"
+            )
+        foot = point - (gap + radius) * plane.normal
+        far = foot - FAR_DISTANCE * plane.normal
         k, c = p(f"{section}.stiffness"), p(f"{section}.damping")
         user = _contact_user_function(k, c, p(f"{smoothing_section}.smoothing_width"),
                                       p(f"{smoothing_section}.smoothing"))
@@ -547,8 +559,11 @@ def build_model(scenario) -> CrashModel:
                                storeInternal=True, writeToFile=False)
             )
     for name, item in contacts.items():
+        # spring-dampers: scalar tension (ForceLocal); road connectors: force vector
+        variable = (exu.OutputVariableType.Force if name.startswith("road_")
+                    else exu.OutputVariableType.ForceLocal)
         sensors[name] = mbs.AddSensor(
-            eii.SensorObject(objectNumber=item, outputVariableType=exu.OutputVariableType.Force,
+            eii.SensorObject(objectNumber=item, outputVariableType=variable,
                              storeInternal=True, writeToFile=False)
         )
 

@@ -126,11 +126,15 @@ def cabin_geometry(p: Param) -> CabinGeometry:
     )
     chest_front = lumbar + 0.6 * torso_length * backrest_axis + 0.5 * depth * backrest_normal
     backrest_face = Plane(back[0], backrest_normal)
-    torso_front = Plane(chest_front, backrest_normal)
+    # upper sternum, where the chin lands in flexion
+    torso_front = Plane(t1 + 0.5 * depth * backrest_normal, backrest_normal)
 
     neck_length = p(o + "neck_length")
-    up = np.array([0.0, 1.0])
-    neck = tuple(t1 + k * neck_length / (NECK_JOINTS - 1) * up for k in range(NECK_JOINTS))
+    neck_angle = p(o + "neck_angle")
+    neck_axis = np.array([np.sin(neck_angle), np.cos(neck_angle)])
+    neck = tuple(
+        t1 + k * neck_length / (NECK_JOINTS - 1) * neck_axis for k in range(NECK_JOINTS)
+    )
     head_com = neck[-1] + np.array([p(o + "head_cg_forward"), p(o + "head_cg_up")])
     head_radius = p(o + "head_radius")
     chin = head_com + np.array([0.6, -0.8]) * head_radius

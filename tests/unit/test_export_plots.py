@@ -1,0 +1,197 @@
+"""PNG plots of the export package, on a synthetic RunResult (analytic signals)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib.image as mpimg
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib.patches import Circle
+
+from crashlab.export import PLOT_FILES, RUN_FILE, plots, write_plots, write_results
+from crashlab.result import STICK_FIGURE_GROUPS, RunResult, SummaryValue
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+RATE = 10_000.0  # [Hz]
+
+
+class FakeScenario:
+    """The members of Scenario the plots use."""
+
+    name = "fake_frontal"
+    file = None
+    collision_type = "frontal"
+
+    def __init__(self, **values: Any) -> None:
+        self._values: dict[str, Any] = {
+            "headrest.threshold": 30.0,  # [m/s^2], a magnitude
+            "headrest.mode": "active",
+            "output.sample_rate": RATE,
+            "output.spreadsheet_sample_rate": 2000.0,
+            "output.kinematics_times": [0.0, 0.05, 0.1, 0.2],
+            "output.plots": True,
+            "occupant.head_radius": 0.1,
+        }
+        self._values.update(values)
+
+    def __getitem__(self, path: str) -> Any:
+        return self._values[path]
+
+    def to_yaml(self) -> str:
+        return "name: fake_frontal\n"
+
+    def hash(self) -> str:
+        return "feed"
+
+    def parameter_table(self) -> pd.DataFrame:
+        return pd.DataFrame(columns=["path", "value", "unit", "given", "source"])
+
+
+def make_result(duration: float = 0.25, trigger: float | None = 0.01, **sc: Any) -> RunResult:
+    """Frontal pulse: vehicle 1 decelerates with a 100 ms half-sine of 150 m/s^2 peak."""
+    t = np.arange(int(round(duration * RATE)) + 1) / RATE
+    on = t < 0.1
+    a1 = np.where(on, -150.0 * np.sin(np.pi * t / 0.1), 0.0)
+    v1 = 15.0 + np.where(on, -15.0 / np.pi * (1 - np.cos(np.pi * t / 0.1)), -30.0 / np.pi)
+    cols: dict[str, np.ndarray] = {
+        "time": t,
+        "vehicle_1_velocity_x": v1,
+        "vehicle_2_velocity_x": -v1 * 0.5,
+        "sensor_acceleration_x": a1 + 8 * np.sin(2 * np.pi * 400 * t),
+        "sensor_acceleration_x_filtered": a1,
+        "head_acceleration_x": -1.4 * a1,
+        "head_acceleration_z": 0.2 * a1,
+        "head_acceleration_resultant": np.hypot(1.4 * a1, 0.2 * a1),
+        "head_torso_rotation_deg": 20 * np.sin(np.pi * np.clip(t / 0.2, 0, 1)),
+    }
+    lean = 0.4 * np.sin(np.pi * np.clip(t / 0.2, 0, 1))  # forward flexion [rad]
+    points = [p for pts in STICK_FIGURE_GROUPS.values() for p in pts]
+    for k, p in enumerate(points):
+        x0, z0 = -0.3 + 0.02 * k, 0.05 * k
+        cols[f"{p}_x"] = x0 + z0 * np.sin(lean)
+        cols[f"{p}_z"] = z0 * np.cos(lean)
+    return RunResult(
+        scenario=FakeScenario(**sc),
+        time_histories=pd.DataFrame(cols),
+        units={c: "m" for c in cols} | {"time": "s"},
+        summary={"HIC15": SummaryValue(100.0, "-", "head injury criterion")},
+        events={"trigger_time": trigger},
+    )
+
+
+def assert_valid_png(path: Path, width: int | None = None, height: int | None = None) -> None:
+    data = path.read_bytes()
+    assert len(data) > 1000 and data[:8] == PNG_SIGNATURE
+    img = mpimg.imread(path)
+    assert img.ndim == 3 and img.shape[0] > 100 and img.shape[1] > 100
+    if width is not None:
+        assert img.shape[1] == width
+    if height is not None:
+        assert img.shape[0] == height
+    assert np.ptp(img[..., :3]) > 0.5  # something is drawn, not a blank canvas
+
+
+def test_write_plots_files(tmp_path: Path) -> None:
+    paths = write_plots(make_result(), tmp_path)
+    assert [p.name for p in paths] == list(PLOT_FILES)
+    for p in paths:
+        assert_valid_png(p)
+    assert_valid_png(tmp_path / "head_acceleration.png", width=640, height=360)  # 6.4x3.6 in
+    assert sorted(x.name for x in tmp_path.iterdir()) == sorted(PLOT_FILES)  # no temp files
+
+
+def test_no_pyplot_figures_leak(tmp_path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    before = plt.get_fignums()
+    write_plots(make_result(), tmp_path)
+    assert plt.get_fignums() == before
+
+
+def test_vehicle_velocities_in_kmh_with_legend() -> None:
+    result = make_result()
+    ax = plots.vehicle_velocities_figure(result).axes[0]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels == ["vehicle 1 (struck)", "vehicle 2 (striker)"]
+    v1 = ax.get_lines()[0].get_ydata()
+    assert v1[0] == pytest.approx(15.0 * 3.6)  # m/s -> km/h
+    assert ax.get_lines()[0].get_xdata()[-1] == pytest.approx(250.0)  # time in ms
+
+
+def test_sensor_trigger_line_and_threshold() -> None:
+    ax = plots.sensor_trigger_figure(make_result(trigger=0.01)).axes[0]
+    assert "triggered at 10.0 ms" in ax.get_title()
+    xs = [ln.get_xdata() for ln in ax.get_lines()]
+    ys = [ln.get_ydata() for ln in ax.get_lines()]
+    assert any(np.allclose(x, 10.0) for x in xs)  # vertical trigger line at 10 ms
+    # Frontal pulse is negative, so the 30 m/s^2 threshold is drawn at -30.
+    assert any(np.allclose(y, -30.0) for y in ys)
+    assert any("trigger 10.0 ms" in t.get_text() for t in ax.texts)
+
+
+def test_sensor_not_triggered_title() -> None:
+    ax = plots.sensor_trigger_figure(make_result(trigger=None)).axes[0]
+    assert "not triggered" in ax.get_title()
+    ax = plots.sensor_trigger_figure(
+        make_result(trigger=None, **{"headrest.mode": "passive"})
+    ).axes[0]
+    assert "not triggered (passive headrest)" in ax.get_title()
+
+
+def test_kinematics_panels() -> None:
+    # 0.3 s is past the end of a 0.25 s record (a failed run): that panel is dropped.
+    result = make_result(**{"output.kinematics_times": [0.0, 0.05, 0.10003, 0.2, 0.3]})
+    fig = plots.kinematics_figure(result)
+    axes = fig.axes
+    assert [ax.get_title() for ax in axes] == ["0 ms", "50 ms", "100 ms", "200 ms"]
+    for ax in axes:
+        circles = [p for p in ax.patches if isinstance(p, Circle)]
+        assert len(circles) == 1 and circles[0].get_radius() == pytest.approx(0.1)
+        assert ax.get_aspect() == 1.0
+        assert ax.get_xlim() == axes[0].get_xlim()  # same scale in every panel
+    # Head circle at head_cg of the nearest sample (t = 0.1 s for 0.10003 s, between samples).
+    th = result.time_histories
+    centre = [p for p in axes[2].patches if isinstance(p, Circle)][0].center
+    assert centre == pytest.approx((th["head_cg_x"].iat[1000], th["head_cg_z"].iat[1000]))
+
+
+def test_default_head_radius() -> None:
+    result = make_result()
+    del result.scenario._values["occupant.head_radius"]
+    ax = plots.kinematics_figure(result).axes[0]
+    assert [p for p in ax.patches if isinstance(p, Circle)][0].get_radius() == 0.095
+
+
+def test_missing_columns_still_write(tmp_path: Path) -> None:
+    """Only time: every plot is written with a 'no data' note instead of failing."""
+    result = make_result()
+    result.time_histories = result.time_histories[["time", "head_acceleration_x"]]
+    del result.scenario._values["headrest.threshold"]
+    paths = write_plots(result, tmp_path)
+    for p in paths:
+        assert_valid_png(p)
+    ax = plots.vehicle_velocities_figure(result).axes[0]
+    assert any("no data" in t.get_text() for t in ax.texts)
+    assert any("no data" in t.get_text() for t in plots.kinematics_figure(result).axes[0].texts)
+
+
+def test_plot_failure_keeps_previous_results(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    out = tmp_path / "results"
+    write_results(make_result(), out)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert RUN_FILE in before and "kinematics.png" in before
+
+    def broken(result: RunResult, path: Path) -> Path:
+        Path(path).write_bytes(b"\x89PNG half")  # a half-written file inside the temp folder
+        raise MemoryError("renderer died")
+
+    monkeypatch.setattr(plots, "plot_kinematics", broken)
+    with pytest.raises(MemoryError):
+        write_results(make_result(trigger=None), out)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert [p.name for p in tmp_path.iterdir()] == ["results"]
