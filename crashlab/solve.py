@@ -109,7 +109,8 @@ def _initial_state(model: CrashModel, settled: dict[str, np.ndarray]) -> None:
     for name, q in settled.items():
         node = model.tree_nodes[name]
         velocity = np.zeros_like(q)
-        velocity[model.trees[name].index[f"{name}_x"]] = model.initial_velocity[name]
+        first = model.trees[name].links[0].name  # the tree's x coordinate
+        velocity[model.trees[name].index[first]] = model.initial_velocity[name]
         # velocity of every coordinate measured relative to the vehicle stays zero
         mbs.SetNodeParameter(node, "initialCoordinates", q.tolist())
         mbs.SetNodeParameter(node, "initialCoordinates_t", velocity.tolist())

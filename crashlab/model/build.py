@@ -175,9 +175,8 @@ def _vehicle_tree(
     return tree
 
 
-def _occupant_links(tree: Tree, p: Callable[[str], float], c: CabinGeometry, active: bool):
-    """Seat back, headrest and occupant links on vehicle 1's body."""
-    deg = "vehicle_1_body"
+def _seat_links(tree: Tree, p: Callable[[str], float], c: CabinGeometry, active: bool) -> None:
+    """Seat back (revolute, Table 5 torsion spring) and headrest on vehicle 1's body."""
     tree.add(
         Link(
             "backrest",
@@ -190,10 +189,11 @@ def _occupant_links(tree: Tree, p: Callable[[str], float], c: CabinGeometry, act
             stiffness=p("interior.backrest_stiffness"),
             damping=p("interior.backrest_damping"),
         ),
-        deg,
+        "vehicle_1_body",
         c.backrest_pivot,
     )
     if active:
+        # prismatic guide along the headrest's forward normal (Eqs. 10-12: k_hr, d_hr)
         tree.add(
             Link(
                 "headrest",
@@ -208,7 +208,17 @@ def _occupant_links(tree: Tree, p: Callable[[str], float], c: CabinGeometry, act
             "backrest",
             c.headrest_centre,
         )
-    tree.add(Link("pelvis_x", exu.JointType.PrismaticX, -1, np.zeros(2)), deg, c.hpoint)
+
+
+def _occupant_tree(p: Callable[[str], float], c: CabinGeometry) -> Tree:
+    """Lower body free in the plane (Table 6: 6-DOF joint to the seat), upper body, four
+    vertebrae and head on revolute joints with the Table 5 springs.
+
+    A tree of its own, rooted at the ground: its markers cost less than on one big tree
+    with the vehicle (Exudyn evaluates the whole tree per marker).
+    """
+    tree = Tree("occupant", base=np.array([c.hpoint[0], 0.0]))
+    tree.add(Link("pelvis_x", exu.JointType.PrismaticX, -1, np.zeros(2)), None, tree.base)
     tree.add(Link("pelvis_z", exu.JointType.PrismaticY, -1, np.zeros(2)), "pelvis_x", c.hpoint)
     tree.add(
         Link(
@@ -264,6 +274,7 @@ def _occupant_links(tree: Tree, p: Callable[[str], float], c: CabinGeometry, act
             joint,
         )
         parent = name
+    return tree
 
 
 def _add_tree(mbs: exu.MainSystem, tree: Tree, gravity: float) -> tuple[int, int]:
@@ -374,7 +385,8 @@ def build_model(scenario) -> CrashModel:
     tree_1 = _vehicle_tree("vehicle_1", p, vehicle, struck_cg, 1.0, vehicle_1_parts)
     # occupant coordinates are given relative to vehicle 1's CG; shift them to the model frame
     cabin_model = _shift_cabin(cabin, struck_cg)
-    _occupant_links(tree_1, p, cabin_model, active)
+    _seat_links(tree_1, p, cabin_model, active)
+    tree_occupant = _occupant_tree(p, cabin_model)
 
     striker_direction = 1.0 if collision == "rear" else -1.0
     # vehicle 1 moves forward (+x); the striker comes from behind (rear) or ahead (frontal)
@@ -394,7 +406,7 @@ def build_model(scenario) -> CrashModel:
 
     system = exu.SystemContainer()
     mbs = system.AddSystem()
-    trees = {"vehicle_1": tree_1, "vehicle_2": tree_2}
+    trees = {"vehicle_1": tree_1, "occupant": tree_occupant, "vehicle_2": tree_2}
     objects, nodes = {}, {}
     for name, tree in trees.items():
         objects[name], nodes[name] = _add_tree(mbs, tree, g)
@@ -434,29 +446,29 @@ def build_model(scenario) -> CrashModel:
         )
 
     c = cabin_model
-    v1 = "vehicle_1"
+    v1, occ = "vehicle_1", "occupant"
     headrest_link = "headrest" if active else "backrest"
     head_r = c.head_radius
-    contact("contact_head_headrest", v1, headrest_link, c.headrest_face, v1, "head", c.head_com,
+    contact("contact_head_headrest", v1, headrest_link, c.headrest_face, occ, "head", c.head_com,
             head_r, "contacts.head_headrest")
-    contact("contact_head_upper_seat", v1, "backrest", c.backrest_face, v1, "head", c.head_com,
+    contact("contact_head_upper_seat", v1, "backrest", c.backrest_face, occ, "head", c.head_com,
             head_r, "contacts.head_upper_seat")
     if p("interior.airbag_enabled"):
-        contact("contact_head_airbag", v1, "vehicle_1_body", c.airbag_face, v1, "head",
+        contact("contact_head_airbag", v1, "vehicle_1_body", c.airbag_face, occ, "head",
                 c.head_com, head_r, "contacts.head_airbag")
-    contact("contact_head_dashboard", v1, "vehicle_1_body", c.dashboard_face, v1, "head",
+    contact("contact_head_dashboard", v1, "vehicle_1_body", c.dashboard_face, occ, "head",
             c.head_com, head_r, "contacts.head_dashboard")
-    contact("contact_head_upper_body", v1, "upper_body", c.torso_front, v1, "head", c.chin, 0.0,
+    contact("contact_head_upper_body", occ, "upper_body", c.torso_front, occ, "head", c.chin, 0.0,
             "contacts.head_upper_body")
-    contact("contact_upper_body_dashboard", v1, "vehicle_1_body", c.dashboard_face, v1,
+    contact("contact_upper_body_dashboard", v1, "vehicle_1_body", c.dashboard_face, occ,
             "upper_body", c.chest_front, 0.0, "contacts.upper_body_dashboard")
     for i, point in enumerate(c.pelvis_points):
         contact(f"contact_lower_body_lower_seat_{'rear' if i == 0 else 'front'}", v1,
-                "vehicle_1_body", c.cushion, v1, "lower_body", point, 0.0,
+                "vehicle_1_body", c.cushion, occ, "lower_body", point, 0.0,
                 "contacts.lower_body_lower_seat")
     for i, point in enumerate(c.torso_back_points):
         contact(f"contact_upper_body_backrest_{'lower' if i == 0 else 'upper'}", v1, "backrest",
-                c.backrest_face, v1, "upper_body", point, 0.0, "contacts.upper_body_backrest")
+                c.backrest_face, occ, "upper_body", point, 0.0, "contacts.upper_body_backrest")
 
     # vehicle-vehicle contact: striker's front bumper against the struck car's bumper face
     struck_face_model = struck_cg + struck_face
@@ -479,7 +491,7 @@ def build_model(scenario) -> CrashModel:
         contacts[f"seatbelt_{belt}"] = mbs.AddObject(
             eii.ObjectConnectorSpringDamper(
                 name=f"seatbelt_{belt}",
-                markerNumbers=[markers.on(v1, "vehicle_1_body", anchor), markers.on(v1, link, point)],
+                markerNumbers=[markers.on(v1, "vehicle_1_body", anchor), markers.on(occ, link, point)],
                 referenceLength=FAR_DISTANCE,
                 stiffness=k,
                 damping=d,
@@ -492,6 +504,8 @@ def build_model(scenario) -> CrashModel:
     k_road, c_road = p("wheels.road_stiffness") * 2.0, p("wheels.road_damping") * 2.0
     radius = vehicle.wheel_radius
     for name, tree in trees.items():
+        if name == "occupant":
+            continue
         brake = bool(p(f"{name}.brake.enabled"))
         brake_start = p(f"{name}.brake.start_time")
         friction = p(f"{name}.brake.deceleration") / g
@@ -542,9 +556,9 @@ def build_model(scenario) -> CrashModel:
     # ---- recorded signals ------------------------------------------------------------------
     sensors["head_acceleration"] = mbs.AddSensor(
         eii.SensorKinematicTree(
-            objectNumber=objects[v1],
-            linkNumber=tree_1.index["head"],
-            localPosition=_v3(tree_1.local("head", c.head_com)),
+            objectNumber=objects[occ],
+            linkNumber=tree_occupant.index["head"],
+            localPosition=_v3(tree_occupant.local("head", c.head_com)),
             outputVariableType=exu.OutputVariableType.Acceleration,
             storeInternal=True,
             writeToFile=False,
@@ -571,6 +585,7 @@ def build_model(scenario) -> CrashModel:
                    ("vehicle_2", tree_2.index["vehicle_2_x"])]
     initial_velocity = {
         "vehicle_1": p("collision.struck_speed"),
+        "occupant": p("collision.struck_speed"),
         "vehicle_2": striker_direction * p("collision.striker_speed"),
     }
     mbs.Assemble()
