@@ -99,7 +99,7 @@ def settle(model: CrashModel, method: str = "static") -> dict[str, np.ndarray]:
     start = 0
     for name, tree in model.trees.items():
         n = len(tree.links)
-        settled[name] = q[start:start + n].copy()
+        settled[name] = q[start : start + n].copy()
         start += n
     return settled
 
@@ -135,8 +135,10 @@ def impact_settings(scenario) -> tuple[exu.SimulationSettings, exu.DynamicSolver
         ti.generalizedAlpha.computeInitialAccelerations = True
     if method in IMPLICIT:
         ti.newton.useModifiedNewton = True
-        ti.newton.relativeTolerance = 1e-8
-        ti.newton.absoluteTolerance = 1e-6
+        # residual tolerances [relative, N]: tighter ones moved the rear 33 km/h head peak by
+        # less than 0.1% and cost 50% more Newton iterations (benchmarks/bench_run.py)
+        ti.newton.relativeTolerance = 1e-4
+        ti.newton.absoluteTolerance = 1e-2
         ti.adaptiveStep = True
     else:
         adaptive = method in ("ode23", "dopri5")
@@ -204,8 +206,13 @@ def _solver_stats(mbs: exu.MainSystem, method: str) -> dict[str, float | int | s
     if solver is None:
         return stats
     it = solver.it
-    for key in ("currentStepIndex", "newtonStepsCount", "newtonJacobiCount", "rejectedModifiedNewtonSteps",
-                "discontinuousIterationsCount"):
+    for key in (
+        "currentStepIndex",
+        "newtonStepsCount",
+        "newtonJacobiCount",
+        "rejectedModifiedNewtonSteps",
+        "discontinuousIterationsCount",
+    ):
         if hasattr(it, key):
             stats[key] = int(getattr(it, key))
     return stats

@@ -152,7 +152,7 @@ headrest:
 
 solver:
   method: generalized_alpha       # generalized_alpha | trapezoidal | ode23 | rk33 | rk44 | dopri5
-  step: {value: 1 ms, source: "calibrated: peak head acceleration within 1% of a half-step run (benchmarks/)"}
+  step: {value: 2 ms, source: "calibrated: peak head acceleration within 1% of the 1 ms run (benchmarks/bench_run.py)"}
   spectral_radius: 0.8            # generalized-alpha numerical damping (1 = none)
   relative_tolerance: 1.0e-6      # for the adaptive explicit methods (ode23, dopri5)
   absolute_tolerance: 1.0e-8

@@ -108,6 +108,23 @@ class CrashModel:
     settle_hold: list[tuple[str, int]]  # (tree, coordinate) held during settling
     initial_velocity: dict[str, float]  # tree -> x velocity [m/s]
     p: Callable[[str], float]
+    laws: dict[str, ConnectorLaw] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class ConnectorLaw:
+    """What a connector's recorded length means, for energy bookkeeping.
+
+    kind: 'contact' (gap = length - reference), 'belt' (stretch = reference - length, far
+    anchor ahead) or 'road' (penetration = reference - vertical displacement).
+    """
+
+    kind: str
+    stiffness: float
+    reference: float
+    width: float = 0.0
+    smoothing: str = "none"
+    one_sided: bool = True
 
 
 def _combine(parts: list[tuple[float, np.ndarray, float]]) -> tuple[float, np.ndarray, float]:
@@ -252,7 +269,11 @@ def _occupant_tree(p: Callable[[str], float], c: CabinGeometry) -> Tree:
         is_head = k == NECK_JOINTS - 1
         joint = c.neck_joints[k]
         if is_head:
-            mass, com, inertia = p("occupant.head_mass"), c.head_com - joint, p("occupant.head_inertia")
+            mass, com, inertia = (
+                p("occupant.head_mass"),
+                c.head_com - joint,
+                p("occupant.head_inertia"),
+            )
         else:
             mass = p("occupant.vertebra_mass")
             com = 0.5 * (c.neck_joints[k + 1] - joint)
@@ -280,9 +301,14 @@ def _occupant_tree(p: Callable[[str], float], c: CabinGeometry) -> Tree:
 def _add_tree(mbs: exu.MainSystem, tree: Tree, gravity: float) -> tuple[int, int]:
     links = tree.links
     n = len(links)
-    node = mbs.AddNode(eii.NodeGenericODE2(numberOfODE2Coordinates=n, referenceCoordinates=[0.0] * n,
-                                           initialCoordinates=[0.0] * n,
-                                           initialCoordinates_t=[0.0] * n))
+    node = mbs.AddNode(
+        eii.NodeGenericODE2(
+            numberOfODE2Coordinates=n,
+            referenceCoordinates=[0.0] * n,
+            initialCoordinates=[0.0] * n,
+            initialCoordinates_t=[0.0] * n,
+        )
+    )
     transformations = []
     for link in links:
         c, s = math.cos(link.rotation), math.sin(link.rotation)
@@ -341,8 +367,9 @@ class _Markers:
         )
 
     def fixed(self, point: np.ndarray) -> int:
-        return self.mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=self.ground,
-                                                         localPosition=_v3(point)))
+        return self.mbs.AddMarker(
+            eii.MarkerBodyPosition(bodyNumber=self.ground, localPosition=_v3(point))
+        )
 
 
 def _contact_user_function(stiffness: float, damping: float, width: float, kind: str):
@@ -398,11 +425,18 @@ def build_model(scenario) -> CrashModel:
     else:
         struck_face = vehicle.front_bumper
         striker_front_x = struck_face[0] + gap
-    striker_cg = np.array([striker_front_x - striker_direction * vehicle.front_bumper[0],
-                           cg_height])
+    striker_cg = np.array(
+        [striker_front_x - striker_direction * vehicle.front_bumper[0], cg_height]
+    )
     m2 = p("vehicle_2.mass")
-    tree_2 = _vehicle_tree("vehicle_2", p, vehicle, striker_cg, striker_direction,
-                           [(m2, np.zeros(2), m2 * k_radius**2)])
+    tree_2 = _vehicle_tree(
+        "vehicle_2",
+        p,
+        vehicle,
+        striker_cg,
+        striker_direction,
+        [(m2, np.zeros(2), m2 * k_radius**2)],
+    )
 
     system = exu.SystemContainer()
     mbs = system.AddSystem()
@@ -412,11 +446,21 @@ def build_model(scenario) -> CrashModel:
         objects[name], nodes[name] = _add_tree(mbs, tree, g)
     markers = _Markers(mbs, trees, objects)
     contacts: dict[str, int] = {}
+    laws: dict[str, ConnectorLaw] = {}
 
     # ---- forces: one-sided contacts (Eq. 14) ----------------------------------------------
-    def contact(name: str, plane_tree: str, plane_link: str, plane: Plane, point_tree: str,
-                point_link: str, point: np.ndarray, radius: float, section: str,
-                smoothing_section: str = "contacts") -> None:
+    def contact(
+        name: str,
+        plane_tree: str,
+        plane_link: str,
+        plane: Plane,
+        point_tree: str,
+        point_link: str,
+        point: np.ndarray,
+        radius: float,
+        section: str,
+        smoothing_section: str = "contacts",
+    ) -> None:
         # the far point sits behind the contact point's foot on the surface, so the
         # spring length is the gap exactly at design and to second order in sliding
         gap = float(np.dot(point - plane.point, plane.normal)) - radius
@@ -429,14 +473,18 @@ def build_model(scenario) -> CrashModel:
         foot = point - (gap + radius) * plane.normal
         far = foot - FAR_DISTANCE * plane.normal
         k, c = p(f"{section}.stiffness"), p(f"{section}.damping")
-        user = _contact_user_function(k, c, p(f"{smoothing_section}.smoothing_width"),
-                                      p(f"{smoothing_section}.smoothing"))
+        width = p(f"{smoothing_section}.smoothing_width")
+        kind = p(f"{smoothing_section}.smoothing")
+        user = _contact_user_function(k, c, width, kind)
+        laws[name] = ConnectorLaw("contact", k, FAR_DISTANCE + radius, width, kind)
         # the gap measured when the model is built: distance minus the reference length
         contacts[name] = mbs.AddObject(
             eii.ObjectConnectorSpringDamper(
                 name=name,
-                markerNumbers=[markers.on(plane_tree, plane_link, far),
-                               markers.on(point_tree, point_link, point)],
+                markerNumbers=[
+                    markers.on(plane_tree, plane_link, far),
+                    markers.on(point_tree, point_link, point),
+                ],
                 referenceLength=FAR_DISTANCE + radius,
                 stiffness=k,
                 damping=c,
@@ -449,49 +497,135 @@ def build_model(scenario) -> CrashModel:
     v1, occ = "vehicle_1", "occupant"
     headrest_link = "headrest" if active else "backrest"
     head_r = c.head_radius
-    contact("contact_head_headrest", v1, headrest_link, c.headrest_face, occ, "head", c.head_com,
-            head_r, "contacts.head_headrest")
-    contact("contact_head_upper_seat", v1, "backrest", c.backrest_face, occ, "head", c.head_com,
-            head_r, "contacts.head_upper_seat")
+    contact(
+        "contact_head_headrest",
+        v1,
+        headrest_link,
+        c.headrest_face,
+        occ,
+        "head",
+        c.head_com,
+        head_r,
+        "contacts.head_headrest",
+    )
+    contact(
+        "contact_head_upper_seat",
+        v1,
+        "backrest",
+        c.backrest_face,
+        occ,
+        "head",
+        c.head_com,
+        head_r,
+        "contacts.head_upper_seat",
+    )
     if p("interior.airbag_enabled"):
-        contact("contact_head_airbag", v1, "vehicle_1_body", c.airbag_face, occ, "head",
-                c.head_com, head_r, "contacts.head_airbag")
-    contact("contact_head_dashboard", v1, "vehicle_1_body", c.dashboard_face, occ, "head",
-            c.head_com, head_r, "contacts.head_dashboard")
-    contact("contact_head_upper_body", occ, "upper_body", c.torso_front, occ, "head", c.chin, 0.0,
-            "contacts.head_upper_body")
-    contact("contact_upper_body_dashboard", v1, "vehicle_1_body", c.dashboard_face, occ,
-            "upper_body", c.chest_front, 0.0, "contacts.upper_body_dashboard")
+        contact(
+            "contact_head_airbag",
+            v1,
+            "vehicle_1_body",
+            c.airbag_face,
+            occ,
+            "head",
+            c.head_com,
+            head_r,
+            "contacts.head_airbag",
+        )
+    contact(
+        "contact_head_dashboard",
+        v1,
+        "vehicle_1_body",
+        c.dashboard_face,
+        occ,
+        "head",
+        c.head_com,
+        head_r,
+        "contacts.head_dashboard",
+    )
+    contact(
+        "contact_head_upper_body",
+        occ,
+        "upper_body",
+        c.torso_front,
+        occ,
+        "head",
+        c.chin,
+        0.0,
+        "contacts.head_upper_body",
+    )
+    contact(
+        "contact_upper_body_dashboard",
+        v1,
+        "vehicle_1_body",
+        c.dashboard_face,
+        occ,
+        "upper_body",
+        c.chest_front,
+        0.0,
+        "contacts.upper_body_dashboard",
+    )
     for i, point in enumerate(c.pelvis_points):
-        contact(f"contact_lower_body_lower_seat_{'rear' if i == 0 else 'front'}", v1,
-                "vehicle_1_body", c.cushion, occ, "lower_body", point, 0.0,
-                "contacts.lower_body_lower_seat")
+        contact(
+            f"contact_lower_body_lower_seat_{'rear' if i == 0 else 'front'}",
+            v1,
+            "vehicle_1_body",
+            c.cushion,
+            occ,
+            "lower_body",
+            point,
+            0.0,
+            "contacts.lower_body_lower_seat",
+        )
     for i, point in enumerate(c.torso_back_points):
-        contact(f"contact_upper_body_backrest_{'lower' if i == 0 else 'upper'}", v1, "backrest",
-                c.backrest_face, occ, "upper_body", point, 0.0, "contacts.upper_body_backrest")
+        contact(
+            f"contact_upper_body_backrest_{'lower' if i == 0 else 'upper'}",
+            v1,
+            "backrest",
+            c.backrest_face,
+            occ,
+            "upper_body",
+            point,
+            0.0,
+            "contacts.upper_body_backrest",
+        )
 
     # vehicle-vehicle contact: striker's front bumper against the struck car's bumper face
     struck_face_model = struck_cg + struck_face
     normal = np.array([-striker_direction, 0.0])
     striker_bumper = striker_cg + vehicle.front_bumper * np.array([striker_direction, 1.0])
-    contact("contact_vehicle_vehicle", v1, "vehicle_1_body", Plane(struck_face_model, normal),
-            "vehicle_2", "vehicle_2_body", striker_bumper, 0.0, "vehicle_contact",
-            "vehicle_contact")
+    contact(
+        "contact_vehicle_vehicle",
+        v1,
+        "vehicle_1_body",
+        Plane(struck_face_model, normal),
+        "vehicle_2",
+        "vehicle_2_body",
+        striker_bumper,
+        0.0,
+        "vehicle_contact",
+        "vehicle_contact",
+    )
 
     # ---- forces: seatbelt (Table 5), longitudinal springs in the vehicle frame (Eq. 5) -----
     tension_only = bool(p("seatbelt.tension_only"))
-    for belt, link, point in (("torso", "upper_body", c.chest_front), ("lap", "lower_body",
-                                                                        c.lap_point)):
+    for belt, link, point in (
+        ("torso", "upper_body", c.chest_front),
+        ("lap", "lower_body", c.lap_point),
+    ):
         k, d = p(f"seatbelt.{belt}_stiffness"), p(f"seatbelt.{belt}_damping")
         anchor = point + np.array([FAR_DISTANCE, 0.0])  # far ahead: length change = x motion
         kwargs = {}
         if tension_only:
             # a belt resists forward motion only: a one-sided 'contact' with the far anchor
             kwargs["springForceUserFunction"] = _contact_user_function(k, d, 0.0, "none")
+        laws[f"seatbelt_{belt}"] = ConnectorLaw("belt", k, FAR_DISTANCE, one_sided=tension_only)
         contacts[f"seatbelt_{belt}"] = mbs.AddObject(
             eii.ObjectConnectorSpringDamper(
                 name=f"seatbelt_{belt}",
-                markerNumbers=[markers.on(v1, "vehicle_1_body", anchor), markers.on(occ, link, point)],
+                markerNumbers=[
+                    markers.on(v1, "vehicle_1_body", anchor),
+                    markers.on(occ, link, point),
+                ],
                 referenceLength=FAR_DISTANCE,
                 stiffness=k,
                 damping=d,
@@ -515,6 +649,7 @@ def build_model(scenario) -> CrashModel:
             ground = markers.fixed(np.array([0.0, 0.0]))
             wheel = markers.on(name, link, centre)
             user = _road_user_function(radius, k_road, c_road, brake, brake_start, friction)
+            laws[f"road_{name}_{axle}"] = ConnectorLaw("road", k_road, radius)
             contacts[f"road_{name}_{axle}"] = mbs.AddObject(
                 eii.ObjectConnectorCartesianSpringDamper(
                     name=f"road_{name}_{axle}",
@@ -565,33 +700,74 @@ def build_model(scenario) -> CrashModel:
         )
     )
     for name in trees:
-        for suffix, variable in (("q", exu.OutputVariableType.Coordinates),
-                                 ("q_t", exu.OutputVariableType.Coordinates_t),
-                                 ("q_tt", exu.OutputVariableType.Coordinates_tt)):
+        for suffix, variable in (
+            ("q", exu.OutputVariableType.Coordinates),
+            ("q_t", exu.OutputVariableType.Coordinates_t),
+            ("q_tt", exu.OutputVariableType.Coordinates_tt),
+        ):
             sensors[f"{name}_{suffix}"] = mbs.AddSensor(
-                eii.SensorNode(nodeNumber=nodes[name], outputVariableType=variable,
-                               storeInternal=True, writeToFile=False)
+                eii.SensorNode(
+                    nodeNumber=nodes[name],
+                    outputVariableType=variable,
+                    storeInternal=True,
+                    writeToFile=False,
+                )
             )
     for name, item in contacts.items():
         # spring-dampers: scalar tension (ForceLocal); road connectors: force vector
-        variable = (exu.OutputVariableType.Force if name.startswith("road_")
-                    else exu.OutputVariableType.ForceLocal)
+        variable = (
+            exu.OutputVariableType.Force
+            if name.startswith("road_")
+            else exu.OutputVariableType.ForceLocal
+        )
         sensors[name] = mbs.AddSensor(
-            eii.SensorObject(objectNumber=item, outputVariableType=variable,
-                             storeInternal=True, writeToFile=False)
+            eii.SensorObject(
+                objectNumber=item,
+                outputVariableType=variable,
+                storeInternal=True,
+                writeToFile=False,
+            )
+        )
+        # connector length (or displacement vector): for energy bookkeeping
+        length = (
+            exu.OutputVariableType.Displacement
+            if name.startswith("road_")
+            else exu.OutputVariableType.Distance
+        )
+        sensors[f"{name}_length"] = mbs.AddSensor(
+            eii.SensorObject(
+                objectNumber=item, outputVariableType=length, storeInternal=True, writeToFile=False
+            )
         )
 
-    settle_hold = [("vehicle_1", tree_1.index["vehicle_1_x"]),
-                   ("vehicle_2", tree_2.index["vehicle_2_x"])]
+    settle_hold = [
+        ("vehicle_1", tree_1.index["vehicle_1_x"]),
+        ("vehicle_2", tree_2.index["vehicle_2_x"]),
+    ]
     initial_velocity = {
         "vehicle_1": p("collision.struck_speed"),
         "occupant": p("collision.struck_speed"),
         "vehicle_2": striker_direction * p("collision.striker_speed"),
     }
     mbs.Assemble()
-    return CrashModel(system, mbs, scenario, cabin_model, vehicle, trees, objects, nodes,
-                      contacts, sensors, controller, striker_direction, settle_hold,
-                      initial_velocity, p)
+    return CrashModel(
+        system,
+        mbs,
+        scenario,
+        cabin_model,
+        vehicle,
+        trees,
+        objects,
+        nodes,
+        contacts,
+        sensors,
+        controller,
+        striker_direction,
+        settle_hold,
+        initial_velocity,
+        p,
+        laws,
+    )
 
 
 def _shift_cabin(cabin: CabinGeometry, shift: np.ndarray) -> CabinGeometry:
@@ -600,8 +776,11 @@ def _shift_cabin(cabin: CabinGeometry, shift: np.ndarray) -> CabinGeometry:
     for key, value in cabin.__dict__.items():
         if isinstance(value, Plane):
             moved[key] = Plane(value.point + shift, value.normal)
-        elif isinstance(value, np.ndarray) and key not in ("backrest_axis", "backrest_normal",
-                                                             "torso_axis"):
+        elif isinstance(value, np.ndarray) and key not in (
+            "backrest_axis",
+            "backrest_normal",
+            "torso_axis",
+        ):
             moved[key] = value + shift
         elif isinstance(value, tuple):
             moved[key] = tuple(v + shift for v in value)
@@ -610,8 +789,14 @@ def _shift_cabin(cabin: CabinGeometry, shift: np.ndarray) -> CabinGeometry:
     return CabinGeometry(**moved)
 
 
-def _road_user_function(radius: float, stiffness: float, damping: float, brake: bool,
-                        brake_start: float, friction: float):
+def _road_user_function(
+    radius: float,
+    stiffness: float,
+    damping: float,
+    brake: bool,
+    brake_start: float,
+    friction: float,
+):
     zero = [0.0, 0.0, 0.0]
 
     def road_force(mbs, t, item, displacement, velocity, k, d, offset):
@@ -629,8 +814,15 @@ def _road_user_function(radius: float, stiffness: float, damping: float, brake: 
     return road_force
 
 
-def _headrest_actuator(mbs, markers: _Markers, tree: Tree, node: int, cabin: CabinGeometry,
-                       controller: HeadrestController, p) -> None:
+def _headrest_actuator(
+    mbs,
+    markers: _Markers,
+    tree: Tree,
+    node: int,
+    cabin: CabinGeometry,
+    controller: HeadrestController,
+    p,
+) -> None:
     """Actuator load on the headrest (reaction on the backrest) and the guide's end stops."""
     on_headrest = markers.on("vehicle_1", "headrest", cabin.headrest_centre)
     on_backrest = markers.on("vehicle_1", "backrest", cabin.headrest_centre)
@@ -642,8 +834,14 @@ def _headrest_actuator(mbs, markers: _Markers, tree: Tree, node: int, cabin: Cab
         return [-controller.command(t), 0.0, 0.0]
 
     for marker, user in ((on_headrest, push), (on_backrest, react)):
-        mbs.AddLoad(eii.LoadForceVector(markerNumber=marker, loadVector=[0.0, 0.0, 0.0],
-                                        bodyFixed=True, loadVectorUserFunction=user))
+        mbs.AddLoad(
+            eii.LoadForceVector(
+                markerNumber=marker,
+                loadVector=[0.0, 0.0, 0.0],
+                bodyFixed=True,
+                loadVectorUserFunction=user,
+            )
+        )
 
     stroke = p("headrest.stroke")
     k_stop = p("headrest.stop_stiffness")
@@ -659,6 +857,11 @@ def _headrest_actuator(mbs, markers: _Markers, tree: Tree, node: int, cabin: Cab
             return k_stop * u
         return 0.0
 
-    mbs.AddObject(eii.CoordinateSpringDamper(markerNumbers=[ground_marker, stop_marker],
-                                             stiffness=k_stop, springForceUserFunction=end_stops,
-                                             visualization=eii.VCoordinateSpringDamper(show=False)))
+    mbs.AddObject(
+        eii.CoordinateSpringDamper(
+            markerNumbers=[ground_marker, stop_marker],
+            stiffness=k_stop,
+            springForceUserFunction=end_stops,
+            visualization=eii.VCoordinateSpringDamper(show=False),
+        )
+    )

@@ -132,9 +132,7 @@ def cabin_geometry(p: Param) -> CabinGeometry:
     neck_length = p(o + "neck_length")
     neck_angle = p(o + "neck_angle")
     neck_axis = np.array([np.sin(neck_angle), np.cos(neck_angle)])
-    neck = tuple(
-        t1 + k * neck_length / (NECK_JOINTS - 1) * neck_axis for k in range(NECK_JOINTS)
-    )
+    neck = tuple(t1 + k * neck_length / (NECK_JOINTS - 1) * neck_axis for k in range(NECK_JOINTS))
     head_com = neck[-1] + np.array([p(o + "head_cg_forward"), p(o + "head_cg_up")])
     head_radius = p(o + "head_radius")
     chin = head_com + np.array([0.6, -0.8]) * head_radius

@@ -59,7 +59,7 @@ class HeadrestController:
         """Actuator force [N] commanded at ``time`` [s]."""
         if not self.enabled or self.trigger_time is None:
             return 0.0
-        start = (self.trigger_time if self.latch else self._on_since)
+        start = self.trigger_time if self.latch else self._on_since
         if start is None:
             return 0.0
         start += self.delay

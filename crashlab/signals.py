@@ -1,0 +1,327 @@
+"""From raw solver data to named time histories and the run summary.
+
+Small functions with units in their docstrings. Raw data are sampled once per solver step;
+the output grid is uniform at ``output.sample_rate`` and filled by linear interpolation
+between solver steps (linear: it never invents peaks that the solution does not have).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from crashlab.model.build import CrashModel
+from crashlab.model.geometry import NECK_JOINTS
+from crashlab.model.kinematics import (
+    joint_spring_energy,
+    kinetic_energy,
+    point_position,
+    potential_energy,
+    tree_frames,
+)
+from crashlab.result import RunResult, SummaryValue
+from crashlab.solve import RawSolution
+
+NECK_LINKS = [f"vertebra_{k}" for k in range(1, NECK_JOINTS)] + ["head"]
+
+
+def resultant(*components: np.ndarray) -> np.ndarray:
+    """Euclidean norm of the components (same unit)."""
+    return np.sqrt(sum(c**2 for c in components))
+
+
+def to_frame(vector: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Model-frame vectors [T, 2] expressed in a frame rotated by ``angle`` [rad, T]."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([c * vector[:, 0] + s * vector[:, 1], -s * vector[:, 0] + c * vector[:, 1]], -1)
+
+
+def uniform_grid(duration: float, rate: float) -> np.ndarray:
+    """Sample times [s] from 0 to ``duration`` [s] at ``rate`` [Hz], end included."""
+    count = int(np.floor(duration * rate + 1e-9)) + 1
+    return np.arange(count) / rate
+
+
+def peak(time: np.ndarray, signal: np.ndarray, *, absolute: bool = True) -> tuple[float, float]:
+    """(peak value, its time): largest |signal| (sign kept) or largest signal."""
+    if signal.size == 0:
+        return float("nan"), float("nan")
+    i = int(np.argmax(np.abs(signal) if absolute else signal))
+    return float(signal[i]), float(time[i])
+
+
+class _Coordinates:
+    """Recorded coordinates of one tree: q, q_t, q_tt [T, n] on the solver's time grid."""
+
+    def __init__(self, raw: RawSolution, tree: str, steps: int):
+        self.q = raw.sensors[f"{tree}_q"][:steps, 1:]
+        self.q_t = raw.sensors[f"{tree}_q_t"][:steps, 1:]
+        self.q_tt = raw.sensors[f"{tree}_q_tt"][:steps, 1:]
+
+
+def solver_histories(model: CrashModel, raw: RawSolution) -> tuple[pd.DataFrame, dict[str, str]]:
+    """All named signals on the solver's own time grid (SI; angles in deg where named)."""
+    lengths = [len(v) for v in raw.sensors.values() if v.ndim == 2]
+    steps = min(lengths) if lengths else 0
+    time = raw.sensors["vehicle_1_q"][:steps, 0]
+    trees = model.trees
+    v1 = _Coordinates(raw, "vehicle_1", steps)
+    v2 = _Coordinates(raw, "vehicle_2", steps)
+    occ = _Coordinates(raw, "occupant", steps)
+    i1 = trees["vehicle_1"].index
+    i2 = trees["vehicle_2"].index
+    cols: dict[str, np.ndarray] = {"time": time}
+    units: dict[str, str] = {"time": "s"}
+
+    def add(name: str, values: np.ndarray, unit: str) -> None:
+        cols[name] = np.asarray(values, dtype=float)
+        units[name] = unit
+
+    pitch_1 = v1.q[:, i1["vehicle_1_body"]]
+    add("vehicle_1_velocity_x", v1.q_t[:, i1["vehicle_1_x"]], "m/s")
+    add("vehicle_2_velocity_x", v2.q_t[:, i2["vehicle_2_x"]], "m/s")
+    add("vehicle_1_acceleration_x", v1.q_tt[:, i1["vehicle_1_x"]], "m/s^2")
+    add("vehicle_2_acceleration_x", v2.q_tt[:, i2["vehicle_2_x"]], "m/s^2")
+    add("vehicle_1_pitch_deg", np.degrees(pitch_1), "deg")
+
+    sensor = raw.sensors["sensor"][:steps, 1:3]
+    add("sensor_acceleration_x", to_frame(sensor, pitch_1)[:, 0], "m/s^2")
+    history = raw.controller_history
+    if len(history):
+        # controller samples at step starts: put them on the same grid
+        add(
+            "sensor_acceleration_x_filtered", np.interp(time, history[:, 0], history[:, 2]), "m/s^2"
+        )
+        add("headrest_actuator_force", np.interp(time, history[:, 0], history[:, 3]), "N")
+    else:
+        add("sensor_acceleration_x_filtered", cols["sensor_acceleration_x"], "m/s^2")
+        add("headrest_actuator_force", np.zeros(steps), "N")
+    stroke = v1.q[:, i1["headrest"]] if "headrest" in i1 else np.zeros(steps)
+    add("headrest_stroke", stroke, "m")
+
+    occ_tree = trees["occupant"]
+    frames = tree_frames(occ_tree, occ.q, occ.q_t)
+    head_angle = frames.angle[occ_tree.index["head"]]
+    torso_angle = frames.angle[occ_tree.index["upper_body"]]
+    head_global = raw.sensors["head_acceleration"][:steps, 1:3]
+    head_local = to_frame(head_global, head_angle)
+    add("head_acceleration_x", head_local[:, 0], "m/s^2")
+    add("head_acceleration_z", head_local[:, 1], "m/s^2")
+    add("head_acceleration_resultant", resultant(head_local[:, 0], head_local[:, 1]), "m/s^2")
+    # positive: extension (head rotates rearward relative to the torso)
+    add("head_torso_rotation_deg", np.degrees(head_angle - torso_angle), "deg")
+    cabin = model.cabin
+    head = point_position(occ_tree, frames, "head", cabin.head_com)
+    t1 = point_position(occ_tree, frames, "upper_body", cabin.t1)
+    relative = to_frame(head - t1, pitch_1)
+    relative0 = relative[0] if steps else np.zeros(2)
+    add("head_torso_displacement_x", relative[:, 0] - relative0[0], "m")
+    add("head_torso_displacement_z", relative[:, 1] - relative0[1], "m")
+
+    for name in model.contacts:
+        if name.startswith("road_"):
+            continue
+        force = raw.sensors[name][:steps, 1]
+        # connectors report tension; contacts push and belts (far anchor ahead) pull
+        add(name if name.startswith("contact") else f"{name}_force", -force, "N")
+
+    # stick-figure points in the vehicle-1 frame
+    v1_tree = trees["vehicle_1"]
+    v1_frames = tree_frames(v1_tree, v1.q)
+    body = v1_tree.index["vehicle_1_body"]
+    origin_1 = v1_frames.origin[body]
+
+    def record(name: str, tree, tree_frames_, link: str, point: np.ndarray) -> None:
+        position = point_position(tree, tree_frames_, link, point)
+        local = to_frame(position - origin_1, pitch_1)
+        add(f"{name}_x", local[:, 0], "m")
+        add(f"{name}_z", local[:, 1], "m")
+
+    c = cabin
+    record("cushion_front", v1_tree, v1_frames, "vehicle_1_body", c.cushion_front)
+    record("cushion_rear", v1_tree, v1_frames, "vehicle_1_body", c.cushion_rear)
+    record("backrest_pivot", v1_tree, v1_frames, "backrest", c.backrest_pivot)
+    record("backrest_top", v1_tree, v1_frames, "backrest", c.backrest_top)
+    headrest_link = "headrest" if "headrest" in i1 else "backrest"
+    half = np.array([0.0, 0.09])
+    record("headrest_bottom", v1_tree, v1_frames, headrest_link, c.headrest_centre - half)
+    record("headrest_top", v1_tree, v1_frames, headrest_link, c.headrest_centre + half)
+    record("hpoint", occ_tree, frames, "lower_body", c.hpoint)
+    record("lumbar", occ_tree, frames, "upper_body", c.lumbar)
+    links = ["upper_body", *NECK_LINKS]
+    for k, point in enumerate(c.neck_joints):
+        record(f"neck_{k}", occ_tree, frames, links[k], point)
+    record("head_cg", occ_tree, frames, "head", c.head_com)
+    return pd.DataFrame(cols), units
+
+
+def _contact_energy(
+    penetration: np.ndarray, stiffness: float, width: float, kind: str
+) -> np.ndarray:
+    """Energy [J] stored in the elastic part of Eq. 14: integral of s(x) k x dx over 0..d."""
+    d = np.clip(penetration, 0.0, None)
+    if kind == "none" or width <= 0.0:
+        return 0.5 * stiffness * d**2
+    x = np.clip(d / width, 0.0, 1.0)
+    w = width
+    if kind == "linear":
+        inside = stiffness * w**2 * x**3 / 3.0
+        full = stiffness * w**2 / 3.0
+    else:  # smoothstep: integral of (3x^2 - 2x^3) k w x w dx
+        inside = stiffness * w**2 * (0.75 * x**4 - 0.4 * x**5)
+        full = stiffness * w**2 * 0.35
+    beyond = 0.5 * stiffness * (d**2 - w**2)
+    return np.where(d <= w, inside, full + beyond)
+
+
+def mechanical_energy(model: CrashModel, raw: RawSolution) -> pd.DataFrame:
+    """Energy [J] over the solver's time grid: kinetic, gravitational, joint springs, and the
+    elastic energy of contacts, belts and tyres. Their dampers only ever remove energy, so
+    the total can only fall in a run without active input (passive headrest)."""
+    steps = min(len(v) for v in raw.sensors.values() if v.ndim == 2)
+    time = raw.sensors["vehicle_1_q"][:steps, 0]
+    g = model.p("environment.gravity")
+    out = {
+        "time": time,
+        "kinetic": np.zeros(steps),
+        "gravity": np.zeros(steps),
+        "joint_springs": np.zeros(steps),
+        "connectors": np.zeros(steps),
+    }
+    for name, tree in model.trees.items():
+        c = _Coordinates(raw, name, steps)
+        frames = tree_frames(tree, c.q, c.q_t)
+        out["kinetic"] += kinetic_energy(tree, frames)
+        out["gravity"] += potential_energy(tree, frames, g)
+        out["joint_springs"] += joint_spring_energy(tree, c.q)
+    for name, law in model.laws.items():
+        length = raw.sensors[f"{name}_length"][:steps, 1:]
+        if law.kind == "contact":
+            out["connectors"] += _contact_energy(
+                law.reference - length[:, 0], law.stiffness, law.width, law.smoothing
+            )
+        elif law.kind == "road":
+            out["connectors"] += _contact_energy(
+                law.reference - length[:, 1], law.stiffness, 0.0, "none"
+            )
+        else:
+            stretch = law.reference - length[:, 0]
+            if law.one_sided:
+                stretch = np.clip(stretch, 0.0, None)
+            out["connectors"] += 0.5 * law.stiffness * stretch**2
+    frame = pd.DataFrame(out)
+    frame["total"] = frame[["kinetic", "gravity", "joint_springs", "connectors"]].sum(axis=1)
+    return frame
+
+
+def resample(histories: pd.DataFrame, rate: float, duration: float) -> pd.DataFrame:
+    """Time histories on a uniform grid at ``rate`` [Hz] by linear interpolation."""
+    time = histories["time"].to_numpy()
+    if time.size == 0:
+        return histories.copy()
+    grid = uniform_grid(min(duration, float(time[-1])), rate)
+    out = {"time": grid}
+    for column in histories.columns:
+        if column != "time":
+            out[column] = np.interp(grid, time, histories[column].to_numpy())
+    return pd.DataFrame(out)
+
+
+def summarise(histories: pd.DataFrame, trigger_time: float | None) -> dict[str, SummaryValue]:
+    """The summary sheet: peaks, their times, velocity changes [SI, km/h for Δv]."""
+    t = histories["time"].to_numpy()
+    s: dict[str, SummaryValue] = {}
+
+    def put(key: str, value: float, unit: str, text: str) -> None:
+        s[key] = SummaryValue(float(value), unit, text)
+
+    value, when = peak(t, histories["head_acceleration_resultant"].to_numpy(), absolute=False)
+    put("head_acceleration_resultant_peak", value, "m/s^2", "peak head acceleration, resultant")
+    put("head_acceleration_resultant_peak_time", when, "s", "time of the resultant peak")
+    for axis in ("x", "z"):
+        value, when = peak(t, histories[f"head_acceleration_{axis}"].to_numpy())
+        put(
+            f"head_acceleration_{axis}_peak",
+            value,
+            "m/s^2",
+            f"largest |head acceleration {axis}| (sign kept), head frame",
+        )
+        put(f"head_acceleration_{axis}_peak_time", when, "s", f"time of the {axis} peak")
+    for k in ("1", "2"):
+        v = histories[f"vehicle_{k}_velocity_x"].to_numpy()
+        role = "struck" if k == "1" else "striker"
+        dv = float(np.max(np.abs(v - v[0]))) if v.size else float("nan")
+        put(
+            f"vehicle_{k}_delta_v",
+            dv * 3.6,
+            "km/h",
+            f"vehicle {k} ({role}) largest velocity change from the start",
+        )
+        value, when = peak(t, histories[f"vehicle_{k}_acceleration_x"].to_numpy())
+        put(
+            f"vehicle_{k}_acceleration_peak",
+            value,
+            "m/s^2",
+            f"vehicle {k} largest |x acceleration| (sign kept)",
+        )
+        put(f"vehicle_{k}_acceleration_peak_time", when, "s", f"time of vehicle {k}'s peak")
+    value, when = peak(t, histories["sensor_acceleration_x"].to_numpy())
+    put("sensor_acceleration_peak", value, "m/s^2", "headrest sensor, largest |longitudinal|")
+    put(
+        "trigger_time",
+        float("nan") if trigger_time is None else trigger_time,
+        "s",
+        "active headrest trigger time (NaN: not triggered)",
+    )
+    for key, text in (("head_torso_rotation_deg", "head-torso relative rotation"),):
+        value, when = peak(t, histories[key].to_numpy())
+        put("head_torso_rotation_peak", value, "deg", f"largest |{text}| (+ extension)")
+        put("head_torso_rotation_peak_time", when, "s", f"time of the {text} peak")
+    value, when = peak(t, histories["head_torso_displacement_x"].to_numpy())
+    put(
+        "head_torso_displacement_x_peak",
+        value,
+        "m",
+        "largest |head CG - T1 x displacement| from the start, vehicle frame",
+    )
+    for column in histories.columns:
+        if column.startswith("contact_") or column.endswith("_force") and column.startswith("seat"):
+            value, when = peak(t, histories[column].to_numpy(), absolute=False)
+            put(f"{column}_peak", value, "N", f"peak {column.replace('_', ' ')}")
+    stroke = histories["headrest_stroke"].to_numpy()
+    put(
+        "headrest_stroke_peak",
+        stroke.max() if stroke.size else float("nan"),
+        "m",
+        "largest forward headrest travel",
+    )
+    return s
+
+
+def build_result(model: CrashModel, raw: RawSolution) -> RunResult:
+    """RunResult from the solver's raw data, on the scenario's output grid."""
+    sc = model.scenario
+    native, units = solver_histories(model, raw)
+    histories = resample(native, sc["output.sample_rate"], sc["collision.duration"])
+    trigger = model.controller.trigger_time
+    summary = summarise(native, trigger)  # peaks from the solution itself, not interpolants
+    stats = dict(raw.stats)
+    stats["solver_step"] = sc["solver.step"]
+    stats["output_resampling"] = "linear interpolation between solver steps"
+    return RunResult(
+        scenario=sc,
+        time_histories=histories,
+        units=units,
+        summary=summary,
+        events={"trigger_time": trigger, "first_contact_time": _first_contact(native)},
+        solver_stats=stats,
+        wall_times=dict(raw.wall_times),
+        complete=raw.complete,
+        failure=raw.failure,
+    )
+
+
+def _first_contact(histories: pd.DataFrame) -> float | None:
+    force = histories["contact_vehicle_vehicle"].to_numpy()
+    hits = np.nonzero(force > 0.0)[0]
+    return float(histories["time"].iloc[hits[0]]) if hits.size else None
