@@ -247,6 +247,11 @@ def summarise(histories: pd.DataFrame, trigger_time: float | None) -> dict[str, 
             f"largest |head acceleration {axis}| (sign kept), head frame",
         )
         put(f"head_acceleration_{axis}_peak_time", when, "s", f"time of the {axis} peak")
+    head_x = histories["head_acceleration_x"].to_numpy()
+    if head_x.size:
+        # frontal: the flexion phase is negative x, the extension (rebound) phase positive
+        put("head_acceleration_x_max", head_x.max(), "m/s^2", "most positive head x (head frame)")
+        put("head_acceleration_x_min", head_x.min(), "m/s^2", "most negative head x (head frame)")
     for k in ("1", "2"):
         v = histories[f"vehicle_{k}_velocity_x"].to_numpy()
         role = "struck" if k == "1" else "striker"
@@ -256,6 +261,12 @@ def summarise(histories: pd.DataFrame, trigger_time: float | None) -> dict[str, 
             dv * 3.6,
             "km/h",
             f"vehicle {k} ({role}) largest velocity change from the start",
+        )
+        put(
+            f"vehicle_{k}_final_speed",
+            abs(v[-1]) * 3.6 if v.size else float("nan"),
+            "km/h",
+            f"vehicle {k} ({role}) speed at the end of the run",
         )
         value, when = peak(t, histories[f"vehicle_{k}_acceleration_x"].to_numpy())
         put(

@@ -1,0 +1,160 @@
+"""The paper's published numbers as targets, and the table that compares crashlab with them.
+
+Targets live in ``validation_data/paper_targets.yaml`` (each with its section, value, unit and
+tolerance). :func:`reproduce` runs the shipped scenarios the targets name and reports every
+target as met or missed; :func:`markdown_table` renders that for the README.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from crashlab.errors import CrashlabError, ScenarioError
+from crashlab.result import RunResult
+
+# relative to the working directory: the repository root, as in the README
+DEFAULT_TARGETS = Path("validation_data") / "paper_targets.yaml"
+DEFAULT_SCENARIOS = Path("scenarios")
+
+
+@dataclass(frozen=True)
+class Target:
+    """One published number: ``value`` [unit] of ``quantity`` in ``scenario``."""
+
+    id: str
+    scenario: str
+    quantity: str
+    value: float
+    unit: str
+    tolerance: dict
+    source: str
+    kind: str = "value"  # value | reduction (100 * (1 - scenario / reference))
+    reference: str | None = None
+    note: str = ""
+
+    def bounds(self) -> tuple[float, float]:
+        """Accepted interval [unit]."""
+        if "range" in self.tolerance:
+            lo, hi = self.tolerance["range"]
+            return float(lo), float(hi)
+        if "absolute" in self.tolerance:
+            a = float(self.tolerance["absolute"])
+            return self.value - a, self.value + a
+        r = float(self.tolerance.get("relative", 0.0)) * abs(self.value)
+        return self.value - r, self.value + r
+
+    def tolerance_text(self) -> str:
+        if "range" in self.tolerance:
+            lo, hi = self.tolerance["range"]
+            return f"{lo:g}-{hi:g} {self.unit}"
+        if "absolute" in self.tolerance:
+            return f"+-{self.tolerance['absolute']:g} {self.unit}"
+        return f"+-{100 * float(self.tolerance.get('relative', 0.0)):g}%"
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """A target with crashlab's value [target unit] and whether it is within tolerance."""
+
+    target: Target
+    value: float
+
+    @property
+    def met(self) -> bool:
+        lo, hi = self.target.bounds()
+        return math.isfinite(self.value) and lo <= self.value <= hi
+
+    @property
+    def deviation(self) -> float:
+        """Relative deviation from the paper's value (fraction)."""
+        if self.target.value == 0:
+            return float("nan")
+        return (self.value - self.target.value) / abs(self.target.value)
+
+
+def load_targets(path: str | Path = DEFAULT_TARGETS) -> list[Target]:
+    """Targets from a YAML file; ScenarioError names the file and the entry on bad input."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as error:
+        raise ScenarioError(f"cannot read targets: {error}", file=path) from None
+    entries = (data or {}).get("targets")
+    if not isinstance(entries, list):
+        raise ScenarioError("expected a top-level 'targets:' list", file=path)
+    targets = []
+    for i, entry in enumerate(entries):
+        try:
+            targets.append(Target(**entry))
+        except TypeError as error:
+            raise ScenarioError(
+                f"invalid target: {error}", file=path, field=f"targets[{i}]"
+            ) from None
+    return targets
+
+
+def evaluate(targets: Iterable[Target], results: dict[str, RunResult]) -> list[Outcome]:
+    """Compare run summaries (by scenario name) with the targets."""
+    outcomes = []
+    for target in targets:
+        value = _summary_value(results, target.scenario, target.quantity)
+        if target.kind == "reduction":
+            reference = _summary_value(results, target.reference or "", target.quantity)
+            value = 100.0 * (1.0 - value / reference) if reference else float("nan")
+        outcomes.append(Outcome(target, value))
+    return outcomes
+
+
+def _summary_value(results: dict[str, RunResult], scenario: str, quantity: str) -> float:
+    result = results.get(scenario)
+    if result is None or quantity not in result.summary:
+        return float("nan")
+    return result.summary[quantity].value
+
+
+def reproduce(
+    targets_path: str | Path = DEFAULT_TARGETS,
+    scenarios_dir: str | Path = DEFAULT_SCENARIOS,
+    progress: Callable[[str], None] | None = None,
+) -> list[Outcome]:
+    """Run every scenario the targets name and evaluate the targets."""
+    from crashlab.pipeline import check_complete, simulate
+    from crashlab.scenario import load_scenario
+
+    targets = load_targets(targets_path)
+    names = sorted({t.scenario for t in targets} | {t.reference for t in targets if t.reference})
+    results: dict[str, RunResult] = {}
+    for name in names:
+        if progress:
+            progress(name)
+        path = Path(scenarios_dir) / f"{name}.yaml"
+        try:
+            results[name] = check_complete(simulate(load_scenario(path)))
+        except CrashlabError as error:
+            raise CrashlabError(f"reproduction run {name} failed: {error}") from None
+    return evaluate(targets, results)
+
+
+def markdown_table(outcomes: list[Outcome]) -> str:
+    """The README's paper-vs-crashlab table."""
+    rows = [
+        "| target | scenario | paper | crashlab | deviation | tolerance | met | source |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for o in outcomes:
+        t = o.target
+        scenario = t.scenario if t.kind == "value" else f"{t.scenario} vs {t.reference}"
+        deviation = "" if math.isnan(o.deviation) else f"{100 * o.deviation:+.0f}%"
+        rows.append(
+            f"| {t.id} | {scenario} | {t.value:g} {t.unit} | {o.value:.3g} {t.unit} | "
+            f"{deviation} | {t.tolerance_text()} | {'yes' if o.met else '**no**'} | {t.source} |"
+        )
+    met = sum(o.met for o in outcomes)
+    rows.append("")
+    rows.append(f"{met} of {len(outcomes)} targets met.")
+    return "\n".join(rows)
