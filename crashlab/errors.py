@@ -1,7 +1,8 @@
 """crashlab's own exception types.
 
-The CLI turns every ``CrashlabError`` into one ``Error: ...`` line and exit code 2; library
-users catch them like any exception.
+The CLI turns every ``CrashlabError`` into one ``Error: ...`` line and exits with the error's
+``exit_code`` (2 for bad input, 3 for a solver failure); library users catch them like any
+exception.
 """
 
 from __future__ import annotations
@@ -44,6 +45,8 @@ class SolverError(CrashlabError):
 
     ``partial`` holds whatever was computed up to the failure (may be None).
     """
+
+    exit_code = 3
 
     def __init__(self, message: str, partial: object | None = None):
         super().__init__(message)

@@ -67,8 +67,6 @@ def run(
     loaded = wallclock.perf_counter()
     result = simulate(scenario)
     result.wall_times["load"] = loaded - t0
-    t1 = wallclock.perf_counter()
-    files = write_results(result, default_output_dir(scenario, out))
-    result.wall_times["export"] = wallclock.perf_counter() - t1
+    files = write_results(result, default_output_dir(scenario, out))  # records its wall time
     check_complete(result)
     return result, files

@@ -26,8 +26,9 @@ NECK_LINKS = [f"vertebra_{k}" for k in range(1, NECK_JOINTS)] + ["head"]
 
 
 def resultant(*components: np.ndarray) -> np.ndarray:
-    """Euclidean norm of the components (same unit)."""
-    return np.sqrt(sum(c**2 for c in components))
+    """Euclidean norm of the components (same unit); inf where a blown-up run overflows."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.sqrt(sum(c**2 for c in components))
 
 
 def to_frame(vector: np.ndarray, angle: np.ndarray) -> np.ndarray:

@@ -48,7 +48,7 @@ def _quiet(settings: exu.SimulationSettings) -> None:
     settings.show.statistics = False
     settings.show.computationTime = False
     settings.solution.file.write = False
-    settings.linearSolverType = exu.LinearSolverType.EigenDense
+    settings.linearSolver.solverType = exu.LinearSolverType.EigenDense
 
 
 def _set_hold(model: CrashModel, stiffness: float) -> None:

@@ -10,6 +10,7 @@ each writes its one file atomically.
 from __future__ import annotations
 
 import os
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -95,6 +96,7 @@ def write_results(
     final = Path(out_dir)
     if plots_enabled is None:
         plots_enabled = bool(tables.scenario_value(result.scenario, "output.plots", True))
+    started = time.perf_counter()
     with atomic_directory(final) as tmp:
         # Module-attribute calls (not the names imported above) so a monkeypatched writer is
         # the one used -- the atomicity tests rely on that.
@@ -106,5 +108,6 @@ def write_results(
         if plots_enabled:
             written += plots.write_plots(result, tmp)
         # run.json last: it lists the other files and marks the folder as crashlab results.
+        result.wall_times["export"] = time.perf_counter() - started
         written.append(tables.write_run_json(result, tmp / RUN_FILE, [p.name for p in written]))
     return {p.name: final / p.name for p in written}

@@ -1,0 +1,274 @@
+"""The ``crashlab`` command line: parses arguments, calls the library, prints, exits.
+
+This is the only module that prints or exits. Heavy imports (the pipeline, Exudyn, pandas,
+rich tables) happen inside the command so ``crashlab --help`` and ``--version`` stay quick.
+
+Exit codes:
+
+* 0 -- success
+* 1 -- internal error (a bug in crashlab; ``--debug`` shows the traceback)
+* 2 -- invalid input: scenario, override, model or export error (and typer's usage errors)
+* 3 -- the solver failed; partial results, if any, were written
+* 130 -- interrupted (Ctrl-C)
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import warnings
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+
+from crashlab import __version__
+from crashlab.errors import CrashlabError, ModelError, SolverError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from crashlab.result import RunResult
+
+EXIT_OK = 0
+EXIT_INTERNAL = 1
+EXIT_INPUT = 2
+EXIT_SOLVER = 3
+EXIT_INTERRUPTED = 130
+
+REPORT_HINT = (
+    "This is a bug in crashlab; please report it with the scenario and the command you ran "
+    "(run 'crashlab --debug run ...' for the full traceback)."
+)
+
+app = typer.Typer(
+    name="crashlab",
+    help="Simulate a two-vehicle crash with an occupant and an active headrest (Exudyn).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,  # --debug shows a plain traceback
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+
+# --------------------------------------------------------------------------------------------
+# Output helpers
+
+
+def _one_line(text: str) -> str:
+    """``text`` on a single line (messages may embed newlines, e.g. from YAML errors)."""
+    return " ".join(part.strip() for part in str(text).splitlines() if part.strip())
+
+
+def _error(message: str) -> None:
+    """One ``Error: ...`` line on stderr (plain text: no rich markup, no wrapping)."""
+    typer.echo(f"Error: {_one_line(message)}", err=True)
+
+
+def _fmt(value: float, unit: str, digits: int = 1) -> str:
+    if value is None or not math.isfinite(value):
+        return "n/a"
+    return f"{value:.{digits}f} {unit}"
+
+
+def _fmt_time(seconds: float | None) -> str:
+    if seconds is None or not math.isfinite(seconds):
+        return "n/a"
+    return f"{1000 * seconds:.1f} ms"
+
+
+def summary_rows(result: RunResult) -> list[tuple[str, str, str]]:
+    """(quantity, value, time) rows of the short table printed after a run."""
+    s = result.summary
+
+    def val(key: str) -> float:
+        item = s.get(key)
+        return item.value if item is not None else float("nan")
+
+    head = val("head_acceleration_resultant_peak")
+    head_text = _fmt(head, "m/s²")
+    if math.isfinite(head):
+        head_text += f" ({head / 9.80665:.1f} g)"
+    trigger = result.events.get("trigger_time")
+    if trigger is None and "trigger_time" in s:
+        trigger = val("trigger_time")
+    triggered = trigger is not None and math.isfinite(trigger)
+    return [
+        (
+            "Peak head acceleration (resultant)",
+            head_text,
+            _fmt_time(val("head_acceleration_resultant_peak_time")),
+        ),
+        ("Vehicle 1 Δv (struck)", _fmt(val("vehicle_1_delta_v"), "km/h"), ""),
+        ("Vehicle 2 Δv (striker)", _fmt(val("vehicle_2_delta_v"), "km/h"), ""),
+        ("Headrest sensor peak", _fmt(val("sensor_acceleration_peak"), "m/s²"), ""),
+        (
+            "Headrest trigger",
+            "triggered" if triggered else "not triggered",
+            _fmt_time(trigger) if triggered else "",
+        ),
+        (
+            "Head-torso rotation peak",
+            _fmt(val("head_torso_rotation_peak"), "deg"),
+            _fmt_time(val("head_torso_rotation_peak_time")),
+        ),
+    ]
+
+
+def _print_summary(result: RunResult, out_dir: Path) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"crashlab run: {result.scenario.name}", title_justify="left")
+    table.add_column("Quantity")
+    table.add_column("Value", justify="right")
+    table.add_column("Time", justify="right")
+    for quantity, value, when in summary_rows(result):
+        table.add_row(quantity, value, when)
+    Console(highlight=False).print(table)
+    typer.echo(f"Results written to {out_dir}")
+
+
+def _flush_warnings(caught: list[warnings.WarningMessage]) -> None:
+    """Show each distinct warning once, as one plain line on stderr."""
+    seen: set[str] = set()
+    for w in caught:
+        line = f"Warning: {w.category.__name__}: {_one_line(str(w.message))}"
+        if line not in seen:
+            seen.add(line)
+            typer.echo(line, err=True)
+
+
+# --------------------------------------------------------------------------------------------
+# Commands
+
+
+def _version_callback(value: bool) -> None:
+    if value:
+        typer.echo(f"crashlab {__version__}")
+        raise typer.Exit(EXIT_OK)
+
+
+@app.callback()
+def main(
+    ctx: typer.Context,
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version",
+            callback=_version_callback,
+            is_eager=True,
+            help="Print the version and exit.",
+        ),
+    ] = False,
+    debug: Annotated[
+        bool,
+        typer.Option(
+            "--debug",
+            envvar="CRASHLAB_DEBUG",
+            help="Re-raise errors with the full traceback (for developers).",
+        ),
+    ] = False,
+) -> None:
+    """Open, scriptable occupant crash simulation (frontal and rear-end, active headrest)."""
+    ctx.obj = {"debug": debug}
+
+
+@app.command()
+def run(
+    ctx: typer.Context,
+    scenario: Annotated[
+        str, typer.Argument(metavar="SCENARIO", help="Scenario YAML file to simulate.")
+    ],
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            "--out",
+            "-o",
+            metavar="DIR",
+            help="Results go to DIR/<scenario name>/ (default: results/).",
+        ),
+    ] = None,
+    overrides: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--set",
+            "-s",
+            metavar="KEY=VALUE",
+            help='Override a scenario value, e.g. --set headrest.force="400 N" (repeatable).',
+        ),
+    ] = None,
+    quiet: Annotated[
+        bool,
+        typer.Option("--quiet", "-q", help="Print nothing on success (errors still go to stderr)."),
+    ] = False,
+) -> None:
+    """Simulate SCENARIO and write results.xlsx, results.csv, plots and run.json."""
+    debug = bool((ctx.obj or {}).get("debug"))
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            # Shown after a successful run: what concerns the user (RuntimeWarning, matplotlib's
+            # UserWarning, ...), not deprecations, which are for developers.
+            warnings.simplefilter("default")
+            warnings.simplefilter("ignore", DeprecationWarning)
+            warnings.simplefilter("ignore", PendingDeprecationWarning)
+            from crashlab import pipeline
+
+            result, _files = _run_with_status(pipeline, scenario, out, overrides or [], quiet)
+            out_dir = pipeline.default_output_dir(result.scenario, out)
+    except SolverError as exc:
+        if debug:
+            raise
+        partial = getattr(exc, "partial", None)
+        if partial is not None and getattr(partial, "scenario", None) is not None:
+            from crashlab import pipeline
+
+            folder = pipeline.default_output_dir(partial.scenario, out)
+            _error(f"{exc} (partial results were written to {folder})")
+        else:
+            _error(f"{exc} (no results were written)")
+        raise typer.Exit(EXIT_SOLVER) from None
+    except ModelError as exc:
+        if debug:
+            raise
+        # A model error names the field but not the file it came from: add the scenario.
+        _error(f"{scenario}: {exc}")
+        raise typer.Exit(EXIT_INPUT) from None
+    except CrashlabError as exc:
+        if debug:
+            raise
+        _error(str(exc))
+        raise typer.Exit(EXIT_INPUT) from None
+    except KeyboardInterrupt:
+        if debug:
+            raise
+        _error("interrupted; no results were written")
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    except Exception as exc:
+        if debug:
+            raise
+        _error(f"internal error: {type(exc).__name__}: {exc}")
+        typer.echo(REPORT_HINT, err=True)
+        raise typer.Exit(EXIT_INTERNAL) from None
+    if quiet:
+        return
+    _flush_warnings(caught)
+    _print_summary(result, out_dir)
+
+
+def _run_with_status(pipeline, scenario: str, out, overrides: list[str], quiet: bool):
+    """``pipeline.run`` with a spinner on an interactive stderr (never in pipes or tests)."""
+    if not quiet and sys.stderr.isatty():
+        from rich.console import Console
+
+        console = Console(stderr=True)
+        with console.status(f"Simulating {scenario} ..."):
+            return pipeline.run(scenario, out=out, overrides=overrides)
+    return pipeline.run(scenario, out=out, overrides=overrides)
+
+
+def cli() -> None:
+    """Entry point for ``python -m crashlab``."""
+    app(prog_name="crashlab")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    cli()
