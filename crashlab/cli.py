@@ -265,6 +265,43 @@ def _run_with_status(pipeline, scenario: str, out, overrides: list[str], quiet: 
     return pipeline.run(scenario, out=out, overrides=overrides)
 
 
+@app.command()
+def reproduce(
+    ctx: typer.Context,
+    targets: Annotated[
+        Path,
+        typer.Option("--targets", metavar="FILE", help="Targets file (paper's numbers)."),
+    ] = Path("validation_data/paper_targets.yaml"),
+    scenarios: Annotated[
+        Path,
+        typer.Option("--scenarios", metavar="DIR", help="Folder of the scenarios they name."),
+    ] = Path("scenarios"),
+    markdown: Annotated[
+        Path | None,
+        typer.Option("--markdown", metavar="FILE", help="Also write the table to FILE."),
+    ] = None,
+) -> None:
+    """Run the scenarios the paper's targets name and print paper vs crashlab (met/missed)."""
+    debug = bool((ctx.obj or {}).get("debug"))
+    try:
+        from crashlab import reproduction
+        from crashlab.export.atomic import atomic_write_text
+
+        def progress(name: str) -> None:
+            typer.echo(f"running {name}", err=True)
+
+        outcomes = reproduction.reproduce(targets, scenarios, progress=progress)
+        table = reproduction.markdown_table(outcomes)
+        if markdown is not None:
+            atomic_write_text(markdown, table + "\n")
+    except CrashlabError as exc:
+        if debug:
+            raise
+        _error(str(exc))
+        raise typer.Exit(EXIT_SOLVER if isinstance(exc, SolverError) else EXIT_INPUT) from None
+    typer.echo(table)
+
+
 def cli() -> None:
     """Entry point for ``python -m crashlab``."""
     app(prog_name="crashlab")
