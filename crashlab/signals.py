@@ -110,7 +110,9 @@ def solver_histories(model: CrashModel, raw: RawSolution) -> tuple[pd.DataFrame,
     add("head_acceleration_z", head_local[:, 1], "m/s^2")
     add("head_acceleration_resultant", resultant(head_local[:, 0], head_local[:, 1]), "m/s^2")
     # positive: extension (head rotates rearward relative to the torso)
-    add("head_torso_rotation_deg", np.degrees(head_angle - torso_angle), "deg")
+    # from the settled posture at t = 0, like the displacement below
+    rotation = head_angle - torso_angle
+    add("head_torso_rotation_deg", np.degrees(rotation - (rotation[0] if steps else 0.0)), "deg")
     cabin = model.cabin
     head = point_position(occ_tree, frames, "head", cabin.head_com)
     t1 = point_position(occ_tree, frames, "upper_body", cabin.t1)

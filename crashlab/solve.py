@@ -166,13 +166,15 @@ def solve(model: CrashModel) -> RawSolution:
     pitch_index = model.trees["vehicle_1"].index["vehicle_1_body"]
 
     def sample_sensor(mbs, t):
-        # the state at the start of this step: sample-and-hold over the step
+        # Exudyn passes the step's end time, but the state (and so the sensor) is still the
+        # step's start: stamp the sample with the time it was taken, then hold it over the step
+        t_sample = t - mbs.sys["dynamicSolver"].it.currentStepSize
         a = mbs.GetSensorValues(sensor)
         pitch = mbs.GetNodeOutput(v1, exu.OutputVariableType.Coordinates)[pitch_index]
         longitudinal = a[0] * math.cos(pitch) + a[1] * math.sin(pitch)
         if not math.isfinite(longitudinal):
             return False  # stops the solver; reported as a blow-up below
-        controller.update(t, longitudinal)
+        controller.update(t_sample, longitudinal)
         return True
 
     mbs.SetPreStepUserFunction(sample_sensor)

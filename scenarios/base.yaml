@@ -87,7 +87,7 @@ interior:
   headrest_height: {value: 0.80 m, source: "assumed: headrest centre along the backrest from the pivot, level with the head centre of mass"}
   backset: {value: 60 mm, source: "assumed: typical sedan backset (IIHS geometry 'good' below 70 mm)"}
   dashboard_x: {value: 0.45 m, source: "assumed: dashboard/steering-wheel face 0.55 m ahead of the H-point (vehicle-frame x)"}
-  airbag_x: {value: 0.05 m, source: "assumed: deployed airbag rear face about 0.25 m ahead of the face (vehicle-frame x)"}
+  airbag_x: {value: -0.06 m, source: "assumed: deployed airbag rear face 0.11 m ahead of the face at design (vehicle-frame x), reached in flexion"}
 
 occupant:
   # 50th percentile male, total 71 kg without limbs (Table 3); segment sizes and inertias from

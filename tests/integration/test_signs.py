@@ -84,11 +84,6 @@ def test_frontal_head_flexes_first(frontal):
     assert _first_rotation(frontal) < 0.0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="frontal_35kmh: the head's closest approach to the airbag face is 7.5 cm "
-    "(gap 0.22 m at rest, interior.airbag_x = 0.05 m): the airbag never engages",
-)
 def test_frontal_airbag_engages(frontal):
     th = frontal.result.time_histories
     assert "contact_head_airbag" in th

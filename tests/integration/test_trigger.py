@@ -79,12 +79,6 @@ def test_sensor_filter_lags_and_triggers_no_earlier(crash, active):
     assert run.model.controller.trigger_time >= active.model.controller.trigger_time
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BUG solve.py sample_sensor: Exudyn passes the step's END time to the pre-step "
-    "function while the sensor reads the state at the step's START, so controller "
-    "samples (and trigger_time) are stamped one solver step late",
-)
 def test_controller_samples_are_stamped_with_their_state_time(active):
     # without a filter the controller's raw and filtered samples are the sensor signal; the
     # result's recorded sensor column at the same time must be the same number
