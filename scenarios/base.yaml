@@ -108,6 +108,7 @@ occupant:
   head_cg_forward: {value: 0.02 m, source: "assumed: Hybrid III head CG ahead of the occipital condyle"}
   head_cg_up: {value: 0.05 m, source: "assumed: Hybrid III head CG above the occipital condyle"}
   head_radius: {value: 0.095 m, source: "assumed: half of a 0.19 m head length"}
+  chin_clearance: {value: 60 mm, source: "assumed: chin to upper chest, seated 50th male in normal posture"}
   lumbar_stiffness: {value: 0.5 N*m/deg, source: "Table 5 (upper body-lower body)"}
   lumbar_damping: {value: 0.05 N*m*s/deg, source: "Table 5 (upper body-lower body)"}
   neck_stiffness: {value: 1.5 N*m/deg, source: "Table 5 (head-neck), applied at each of the 5 neck joints"}

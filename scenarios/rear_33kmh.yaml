@@ -10,3 +10,10 @@ collision:
   striker_speed: {value: 33 km/h, source: "Section 4.2, Table 4 (rear validation case)"}
 headrest:
   mode: passive
+vehicle_2:
+  # The paper's model braked the striker after the impact: its speed falls from about 15 to
+  # 5 km/h over the next 0.8 s (Section 4.2, Fig. 16), while the test car rolled on.
+  brake:
+    enabled: {value: true, source: "Section 4.2, Fig. 16 (the model's striker braked)"}
+    start_time: {value: 0.2 s, source: "Section 4.2, Fig. 16 (end of the 0.1-0.2 s impact phase)"}
+    deceleration: {value: 0.34 g, source: "calibrated: about 15 -> 5 km/h in 0.8 s (Fig. 16): 2.8 m/s / 0.8 s"}

@@ -126,8 +126,6 @@ def cabin_geometry(p: Param) -> CabinGeometry:
     )
     chest_front = lumbar + 0.6 * torso_length * backrest_axis + 0.5 * depth * backrest_normal
     backrest_face = Plane(back[0], backrest_normal)
-    # upper sternum, where the chin lands in flexion
-    torso_front = Plane(t1 + 0.5 * depth * backrest_normal, backrest_normal)
 
     neck_length = p(o + "neck_length")
     neck_angle = p(o + "neck_angle")
@@ -136,6 +134,9 @@ def cabin_geometry(p: Param) -> CabinGeometry:
     head_com = neck[-1] + np.array([p(o + "head_cg_forward"), p(o + "head_cg_up")])
     head_radius = p(o + "head_radius")
     chin = head_com + np.array([0.6, -0.8]) * head_radius
+    # the chest surface where the chin lands in flexion, parallel to the torso axis and
+    # ``chin_clearance`` from the chin at design (its depth is not a segment dimension we have)
+    torso_front = Plane(chin - p(o + "chin_clearance") * backrest_normal, backrest_normal)
 
     headrest_centre_z = pivot[1] + p(i + "headrest_height") * backrest_axis[1]
     headrest_x = head_com[0] - head_radius - p(i + "backset")

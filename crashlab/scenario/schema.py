@@ -159,6 +159,7 @@ SCHEMA: dict[str, Any] = {
         "head_cg_forward": q("m"),
         "head_cg_up": q("m"),
         "head_radius": pos("m"),
+        "chin_clearance": nonneg("m"),
         "lumbar_stiffness": pos("N*m/rad"),
         "lumbar_damping": nonneg("N*m*s/rad"),
         "neck_stiffness": pos("N*m/rad"),

@@ -18,6 +18,7 @@ pytestmark = pytest.mark.slow
 # 1 %: the brief's bound. Measured: ~5e-5 % (rear) and ~1e-4 % (frontal): the residual comes
 # from the Newton tolerances (1e-4 relative, 1e-2 N absolute) acting on ~1e5 N bumper forces.
 MOMENTUM_TOLERANCE = 0.01
+BRAKES_OFF = ("vehicle_1.brake.enabled=false", "vehicle_2.brake.enabled=false")
 
 
 @pytest.mark.parametrize(
@@ -25,7 +26,8 @@ MOMENTUM_TOLERANCE = 0.01
     [("rear_33kmh", 33.0, +1.0), ("frontal_35kmh", 35.0, -1.0)],
 )
 def test_momentum_conserved_without_brakes(crash, scenario, speed_kmh, direction):
-    run = crash(scenario)
+    # rear_33kmh brakes its striker after the impact (paper Fig. 16): switch that off here
+    run = crash(scenario, *BRAKES_OFF)
     p = momentum_x(run)
     # initial momentum is the striker's: m_2 v_2 (vehicle 1 and the occupant start at rest)
     expected = direction * total_mass(run, "vehicle_2") * speed_kmh / 3.6
