@@ -39,7 +39,9 @@ def test_impact_is_nearly_plastic(crash, scenario):
     together), so the most an impact can dissipate is KE0 - P^2 / (2 M). A bumper with damping
     this high is nearly plastic (restitution e small): loss = (1 - e^2) * plastic loss.
     """
-    run = crash(scenario)
+    # brakes off (rear_33kmh brakes its striker after the impact): an external force would
+    # take momentum and energy out and void the plastic bound
+    run = crash(scenario, "vehicle_1.brake.enabled=false", "vehicle_2.brake.enabled=false")
     energy = mechanical_energy(run.model, run.raw)
     total = energy["total"].to_numpy()
     kinetic0 = float(energy["kinetic"].iloc[0])
