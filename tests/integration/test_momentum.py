@@ -40,14 +40,16 @@ def test_momentum_conserved_without_brakes(crash, scenario, speed_kmh, direction
 
 
 def test_momentum_not_conserved_with_brakes(crash):
-    # the check must be able to fail: braking (0.8 g from 0.25-0.3 s) is an external force
+    # the check must be able to fail: braking (0.34-0.8 g from 0.2-0.3 s) is an external force
     run = crash("rear_33kmh", "vehicle_1.brake.enabled=true", "vehicle_2.brake.enabled=true")
     p = momentum_x(run)
     deviation = np.max(np.abs(p - p[0])) / abs(p[0])
     # 0.8 g over the remaining ~0.7 s removes far more than 1 % (measured: ~100 %, stopped)
     assert deviation > 10 * MOMENTUM_TOLERANCE
     t = run.time
-    # before the first brake application (0.25 s) it is still conserved
-    before = t < 0.25
+    # before the first brake application it is still conserved
+    first_brake = min(run.model.p("vehicle_1.brake.start_time"),
+                      run.model.p("vehicle_2.brake.start_time"))
+    before = t < first_brake
     early = np.max(np.abs(p[before] - p[0])) / abs(p[0])
     assert early < MOMENTUM_TOLERANCE

@@ -67,8 +67,13 @@ def test_shipped_scenarios_content() -> None:
             assert sc["collision.striker_speed"] == pytest.approx(v / 3.6, rel=REL)
     rear33 = load_scenario(SCENARIOS / "rear_33kmh.yaml")
     assert rear33["headrest.mode"] == "passive"
-    # Same physics as base (which already is the validation case): same hash.
-    assert rear33.hash() == load_scenario(BASE).hash()
+    # The base already is the validation case; rear_33kmh adds only the striker's braking
+    # after the impact (paper Fig. 16).
+    base = load_scenario(BASE)
+    differ = {k for k, p in rear33.parameters.items() if p.value != base.parameters[k].value}
+    brake = {"vehicle_2.brake.enabled", "vehicle_2.brake.start_time",
+             "vehicle_2.brake.deceleration"}
+    assert differ - {"name", "description"} == brake
 
 
 # -- values and sources ----------------------------------------------------------------------
