@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from crashlab.errors import SolverError
-from crashlab.export import write_results
+from crashlab.export import PlotWorker, write_results
 from crashlab.model.build import build_model
 from crashlab.result import RunResult
 from crashlab.scenario import Scenario, load_scenario
@@ -65,8 +65,14 @@ def run(
     t0 = wallclock.perf_counter()
     scenario = load_scenario(path, overrides)
     loaded = wallclock.perf_counter()
-    result = simulate(scenario)
-    result.wall_times["load"] = loaded - t0
-    files = write_results(result, default_output_dir(scenario, out))  # records its wall time
+    # the plotting process starts now so that its matplotlib import overlaps the solve
+    worker = PlotWorker() if scenario["output.plots"] else None
+    try:
+        result = simulate(scenario)
+        result.wall_times["load"] = loaded - t0
+        files = write_results(result, default_output_dir(scenario, out), plot_worker=worker)
+    finally:
+        if worker is not None:
+            worker.close()
     check_complete(result)
     return result, files

@@ -9,26 +9,21 @@ each writes its one file atomically.
 
 from __future__ import annotations
 
+import importlib
+import multiprocessing
 import os
+import sys
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-from crashlab.export import plots, tables
+from crashlab.errors import ExportError
+from crashlab.export import tables
 from crashlab.export.atomic import (
     atomic_directory,
     atomic_path,
     atomic_write_bytes,
     atomic_write_text,
-)
-from crashlab.export.plots import (
-    PLOT_FILES,
-    plot_head_acceleration,
-    plot_head_torso_rotation,
-    plot_kinematics,
-    plot_sensor_trigger,
-    plot_vehicle_velocities,
-    write_plots,
 )
 from crashlab.export.tables import (
     CSV_FILE,
@@ -47,7 +42,27 @@ from crashlab.export.tables import (
 if TYPE_CHECKING:  # pragma: no cover
     from crashlab.result import RunResult
 
+# matplotlib costs ~0.35 s to import: the plot module is loaded on first use only
+_PLOT_NAMES = (
+    "PLOT_FILES",
+    "plot_head_acceleration",
+    "plot_head_torso_rotation",
+    "plot_kinematics",
+    "plot_sensor_trigger",
+    "plot_vehicle_velocities",
+    "write_plots",
+)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _PLOT_NAMES or name == "plots":
+        plots = importlib.import_module("crashlab.export.plots")
+        return plots if name == "plots" else getattr(plots, name)
+    raise AttributeError(f"module 'crashlab.export' has no attribute {name!r}")
+
+
 __all__ = [
+    "PlotWorker",
     "CSV_FILE",
     "PLOT_FILES",
     "RUN_FILE",
@@ -75,7 +90,11 @@ __all__ = [
 
 
 def write_results(
-    result: RunResult, out_dir: str | os.PathLike[str], *, plots_enabled: bool | None = None
+    result: RunResult,
+    out_dir: str | os.PathLike[str],
+    *,
+    plots_enabled: bool | None = None,
+    plot_worker: PlotWorker | None = None,
 ) -> dict[str, Path]:
     """Write every output of ``result`` into ``out_dir`` (created or replaced atomically).
 
@@ -85,6 +104,8 @@ def write_results(
             ``run.json`` (an earlier results folder); anything else raises ExportError.
         plots_enabled: write the PNGs; ``None`` follows the scenario's ``output.plots``
             (default True).
+        plot_worker: a :class:`PlotWorker` started earlier (its matplotlib import then
+            overlaps the solve); a new one is started otherwise.
 
     Returns:
         File name -> final path (e.g. ``"results.xlsx" -> out_dir/results.xlsx``), in writing
@@ -98,16 +119,116 @@ def write_results(
         plots_enabled = bool(tables.scenario_value(result.scenario, "output.plots", True))
     started = time.perf_counter()
     with atomic_directory(final) as tmp:
-        # Module-attribute calls (not the names imported above) so a monkeypatched writer is
-        # the one used -- the atomicity tests rely on that.
-        written = [
-            tables.write_scenario_yaml(result, tmp / SCENARIO_FILE),
-            tables.write_csv(result, tmp / CSV_FILE),
-            tables.write_xlsx(result, tmp / XLSX_FILE),
-        ]
+        # plots in a second process while the tables are written
+        worker = None
         if plots_enabled:
-            written += plots.write_plots(result, tmp)
+            worker = plot_worker if plot_worker is not None else PlotWorker()
+            worker.submit(result, tmp)
+        try:
+            # Module-attribute calls (not names imported above) so a monkeypatched writer is
+            # the one used -- the atomicity tests rely on that.
+            written = [
+                tables.write_scenario_yaml(result, tmp / SCENARIO_FILE),
+                tables.write_csv(result, tmp / CSV_FILE),
+                tables.write_xlsx(result, tmp / XLSX_FILE),
+            ]
+        except BaseException:
+            if worker is not None:
+                worker.close()
+            raise
+        if worker is not None:
+            written += worker.wait()
         # run.json last: it lists the other files and marks the folder as crashlab results.
         result.wall_times["export"] = time.perf_counter() - started
         written.append(tables.write_run_json(result, tmp / RUN_FILE, [p.name for p in written]))
     return {p.name: final / p.name for p in written}
+
+
+def _can_fork() -> bool:
+    # fork is cheap and needs no re-import of crashlab; not on macOS/Windows, not inside
+    # daemonic processes (which may not have children), not when the user asks for serial
+    return (
+        sys.platform.startswith("linux")
+        and not multiprocessing.current_process().daemon
+        and os.environ.get("CRASHLAB_SERIAL_EXPORT", "") in ("", "0")
+    )
+
+
+def _write_plots(result: RunResult, folder: Path) -> list[Path]:
+    return importlib.import_module("crashlab.export.plots").write_plots(result, folder)
+
+
+class PlotWorker:
+    """Draws a run's PNGs in a second process, so plotting overlaps the table writing.
+
+    Start it early (``PlotWorker()`` before the solve): the child imports matplotlib (~0.35 s)
+    while the parent solves, then waits for one ``submit(result, folder)``. ``wait()`` returns
+    the written paths or re-raises the child's exception; ``close()`` stops an unused child.
+    Where forking is not possible it plots in-process at ``wait()``.
+    """
+
+    def __init__(self) -> None:
+        self._job: tuple[RunResult, Path] | None = None
+        self._process = None
+        if not _can_fork():
+            return
+        context = multiprocessing.get_context("fork")
+        # Pipe(duplex=False) returns (receiving end, sending end)
+        child_in, self._to_child = context.Pipe(duplex=False)
+        self._from_child, child_out = context.Pipe(duplex=False)
+        self._process = context.Process(
+            target=self._serve, args=(child_in, child_out), name="crashlab-plots", daemon=True
+        )
+        self._process.start()
+        child_in.close()
+        child_out.close()
+
+    @staticmethod
+    def _serve(receive: Any, send: Any) -> None:
+        importlib.import_module("crashlab.export.plots")  # the slow part, done ahead
+        try:
+            result, folder = receive.recv()
+        except EOFError:  # the parent had nothing to plot
+            return
+        try:
+            send.send(("ok", [str(p) for p in _write_plots(result, Path(folder))]))
+        except BaseException as error:  # noqa: BLE001 -- everything goes back to the parent
+            try:
+                send.send(("error", error))
+            except Exception:  # the exception itself does not pickle
+                send.send(("error", ExportError(f"plotting failed: {error!r}")))
+        finally:
+            send.close()
+
+    def submit(self, result: RunResult, folder: Path) -> None:
+        """Start drawing ``result``'s PNGs into ``folder``."""
+        self._job = (result, Path(folder))
+        if self._process is not None:
+            # the module globals the tests monkeypatch are the child's fork-time copies; the
+            # result itself travels pickled (a few MB, milliseconds)
+            self._to_child.send((result, str(folder)))
+            self._to_child.close()
+
+    def wait(self) -> list[Path]:
+        """Paths of the written PNGs; raises what the plotting raised."""
+        if self._job is None:
+            raise ExportError("PlotWorker.wait() without submit()")
+        if self._process is None:
+            return _write_plots(*self._job)
+        try:
+            status, payload = self._from_child.recv()
+        except EOFError:
+            self._process.join()
+            raise ExportError(
+                f"the plotting process died (exit code {self._process.exitcode})"
+            ) from None
+        self._process.join()
+        if status == "error":
+            raise payload
+        return [Path(p) for p in payload]
+
+    def close(self) -> None:
+        """Stop the child if it is still running (nothing submitted, or cancelled)."""
+        if self._process is not None and self._process.is_alive():
+            self._process.terminate()
+            self._process.join()

@@ -10,6 +10,7 @@ Time axes are in milliseconds, the usual unit of crash pulses.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import os
 from collections.abc import Callable
@@ -23,12 +24,13 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
 from crashlab.export.atomic import atomic_write_bytes
-from crashlab.export.tables import scenario_value
+from crashlab.export.tables import decimate, scenario_value
 from crashlab.result import STICK_FIGURE_GROUPS
 
 if TYPE_CHECKING:  # pragma: no cover
     from crashlab.result import RunResult
 
+PLOT_SAMPLE_RATE = 2000.0  # Hz, what the PNGs draw
 DPI = 100
 G = 9.80665  # standard gravity [m/s^2], for the secondary g axis
 DEFAULT_HEAD_RADIUS = 0.095  # [m], 50th-percentile male head, if the scenario has none
@@ -368,6 +370,10 @@ def write_plots(result: RunResult, out_dir: str | os.PathLike[str]) -> list[Path
     """Write all five PNGs (``PLOT_FILES``) into ``out_dir``; return their paths."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    # 2,000 samples per second are more than the ~800 px of a plot can show (and more than
+    # the solver's own steps): drawing them instead of the 10 kHz grid halves the plot time
+    thinned, _ = decimate(result.time_histories, PLOT_SAMPLE_RATE)
+    result = dataclasses.replace(result, time_histories=thinned)
     # Looked up by module global at call time, so tests can monkeypatch a single plot.
     return [
         plot_head_acceleration(result, out / PLOT_FILES[0]),

@@ -330,13 +330,21 @@ def _parameter_table(sc: Any) -> pd.DataFrame:
 def write_csv(result: RunResult, path: str | os.PathLike[str]) -> Path:
     """Write ``results.csv``: all time histories at full rate, header ``"name [unit]"``.
 
-    Floats are written with ``repr`` precision (exact round trip); NaN is an empty field.
+    Floats are written with 17 significant digits (exact round trip of a double); NaN is
+    written as ``nan``. numpy's writer: about twice as fast as pandas' here (benchmarks/).
     """
     target = Path(path)
     th = result.time_histories
     headers = [column_header(str(c), result.units) for c in th.columns]
     with atomic_path(target) as tmp:
-        th.to_csv(tmp, index=False, header=headers, lineterminator="\n")
+        np.savetxt(
+            tmp,
+            th.to_numpy(dtype=float),
+            fmt="%.17g",
+            delimiter=",",
+            header=",".join(headers),
+            comments="",
+        )
     return target
 
 
