@@ -46,8 +46,17 @@ def test_force_is_a_latched_step(active):
     after = history[:, 0] > controller.trigger_time
     assert np.any(history[after, 2] < controller.threshold)
     # the headrest moves forward within its stroke
-    stroke = active.result.time_histories["headrest_stroke"].to_numpy()
-    assert 0.01 < stroke.max() <= active.model.p("headrest.stroke") * 1.01
+    th = active.result.time_histories
+    stroke = th["headrest_stroke"].to_numpy()
+    # the end stop is a penalty spring: arriving at speed v the headrest (mass m) runs
+    # v * sqrt(m / k_stop) into it, plus the static (F_max - k_guide * stroke) / k_stop
+    p = active.model.p
+    speed = np.max(np.abs(np.gradient(stroke, th["time"].to_numpy())))
+    overshoot = speed * np.sqrt(p("interior.headrest_mass") / p("headrest.stop_stiffness")) + (
+        max(force - p("headrest.guide_stiffness") * p("headrest.stroke"), 0.0)
+        / p("headrest.stop_stiffness")
+    )
+    assert 0.01 < stroke.max() <= p("headrest.stroke") + overshoot
 
 
 def test_high_threshold_never_fires(crash):
