@@ -44,11 +44,28 @@ def uniform_grid(duration: float, rate: float) -> np.ndarray:
 
 
 def peak(time: np.ndarray, signal: np.ndarray, *, absolute: bool = True) -> tuple[float, float]:
-    """(peak value, its time): largest |signal| (sign kept) or largest signal."""
+    """(peak value, its time): largest |signal| (sign kept) or largest signal.
+
+    The sampled maximum is refined by the parabola through it and its two neighbours (uniform
+    sampling): a peak between solver steps is otherwise underestimated by up to a few per cent
+    at a 2 ms step (benchmarks/). The refinement only moves the value toward the parabola's
+    vertex within one sample either side; at the ends of the record the sample is returned.
+    """
     if signal.size == 0:
         return float("nan"), float("nan")
-    i = int(np.argmax(np.abs(signal) if absolute else signal))
-    return float(signal[i]), float(time[i])
+    magnitude = np.abs(signal) if absolute else signal
+    i = int(np.argmax(magnitude))
+    value, when = float(signal[i]), float(time[i])
+    if 0 < i < signal.size - 1:
+        y0, y1, y2 = (float(v) for v in magnitude[i - 1 : i + 2])
+        curvature = y0 - 2.0 * y1 + y2
+        dt = float(time[i + 1] - time[i - 1]) / 2.0
+        if curvature < 0.0 and abs(time[i + 1] - 2 * time[i] + time[i - 1]) <= 1e-9 * dt:
+            shift = 0.5 * (y0 - y2) / curvature  # in samples, within [-0.5, 0.5]
+            top = y1 - 0.25 * (y0 - y2) * shift
+            value = top if (not absolute or signal[i] >= 0) else -top
+            when = when + shift * dt
+    return value, when
 
 
 class _Coordinates:
