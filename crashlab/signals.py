@@ -234,6 +234,36 @@ def mechanical_energy(model: CrashModel, raw: RawSolution) -> pd.DataFrame:
     return frame
 
 
+# Energy may rise above its running minimum by this fraction of the initial energy before a
+# run counts as unstable. A stable passive run rises by ~1e-11 J (rounding; tests/integration);
+# an explicit method going unstable grows exponentially and crosses this within a few steps.
+ENERGY_GROWTH_TOLERANCE = 0.005
+
+
+def energy_growth(model: CrashModel, raw: RawSolution) -> str | None:
+    """A message if the total energy grows more than passive physics and the actuator allow.
+
+    Passive runs only lose energy; the active headrest can add at most F_max times its travel
+    (stroke plus the end stop's give). None when the energy balance is plausible.
+    """
+    energy = mechanical_energy(model, raw)
+    total = energy["total"].to_numpy()
+    if total.size < 2:
+        return None
+    allowance = ENERGY_GROWTH_TOLERANCE * abs(total[0])
+    if model.controller.enabled:
+        allowance += model.p("headrest.force") * 1.5 * model.p("headrest.stroke")
+    rise = total - np.minimum.accumulate(total)
+    bad = np.nonzero(rise > allowance)[0]
+    if bad.size == 0:
+        return None
+    t = float(energy["time"].iloc[bad[0]])
+    return (
+        f"solution blew up: total energy grew by {rise[bad[0]]:.3g} J by t = {t:.4f} s "
+        f"(allowed {allowance:.3g} J); try a smaller solver.step or an implicit solver"
+    )
+
+
 def resample(histories: pd.DataFrame, rate: float, duration: float) -> pd.DataFrame:
     """Time histories on a uniform grid at ``rate`` [Hz] by linear interpolation."""
     time = histories["time"].to_numpy()
@@ -339,6 +369,11 @@ def build_result(model: CrashModel, raw: RawSolution) -> RunResult:
     stats = dict(raw.stats)
     stats["solver_step"] = sc["solver.step"]
     stats["output_resampling"] = "linear interpolation between solver steps"
+    complete, failure = raw.complete, raw.failure
+    if complete:
+        growth = energy_growth(model, raw)
+        if growth is not None:
+            complete, failure = False, growth
     return RunResult(
         scenario=sc,
         time_histories=histories,
@@ -347,8 +382,8 @@ def build_result(model: CrashModel, raw: RawSolution) -> RunResult:
         events={"trigger_time": trigger, "first_contact_time": _first_contact(native)},
         solver_stats=stats,
         wall_times=dict(raw.wall_times),
-        complete=raw.complete,
-        failure=raw.failure,
+        complete=complete,
+        failure=failure,
     )
 
 

@@ -145,7 +145,7 @@ def impact_settings(scenario) -> tuple[exu.SimulationSettings, exu.DynamicSolver
         ti.automaticStepSize = adaptive
         ti.relativeTolerance = float(scenario["solver.relative_tolerance"])
         ti.absoluteTolerance = float(scenario["solver.absolute_tolerance"])
-        ti.explicitIntegration.computeEndOfStepAccelerations = True
+        ti.explicit.computeEndOfStepAccelerations = True
     return settings, SOLVERS[method]
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from crashcases import momentum_x, solve_case, total_mass
+from crashcases import SCENARIOS, momentum_x, solve_case, total_mass
 
 from crashlab.signals import mechanical_energy
 
@@ -90,3 +90,20 @@ def test_active_actuator_adds_energy():
     assert gained > 1.0, gained
     assert gained <= force * stroke.max() * 1.001
     assert np.max(np.diff(total)) > 1e3 * RISE_TOLERANCE * abs(total[0])
+
+
+def test_energy_growth_is_reported_as_a_blow_up():
+    # RK44 at 0.1 ms is unstable on this model (the vertebrae are stiff) but does not reach
+    # NaN within 0.3 s: only the energy balance shows it (head peak ~1e5 m/s^2 otherwise)
+    from crashlab.pipeline import simulate
+    from crashlab.scenario import load_scenario
+
+    scenario = load_scenario(
+        SCENARIOS / "rear_33kmh.yaml",
+        ["solver.method=rk44", "solver.step=0.1 ms", "collision.duration=0.3 s"],
+    )
+    result = simulate(scenario)
+    assert not result.complete
+    assert "energy grew" in result.failure
+    # what was computed is kept
+    assert len(result.time_histories) > 100
