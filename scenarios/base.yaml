@@ -113,6 +113,7 @@ occupant:
   lumbar_damping: {value: 0.05 N*m*s/deg, source: "Table 5 (upper body-lower body)"}
   neck_stiffness: {value: 1.5 N*m/deg, source: "Table 5 (head-neck), applied at each of the 5 neck joints"}
   neck_damping: {value: 0.02 N*m*s/deg, source: "Table 5 (head-neck), applied at each of the 5 neck joints"}
+  neck_spring_applies_to: each_joint   # or whole_neck: Table 5 read as head-to-torso stiffness
 
 seatbelt:
   tension_only: false             # the paper's belt is a linear spring (Table 5, Eq. 5)

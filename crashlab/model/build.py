@@ -264,6 +264,9 @@ def _occupant_tree(p: Callable[[str], float], c: CabinGeometry) -> Tree:
         "lower_body",
         c.lumbar,
     )
+    # Table 5's head-neck spring at every neck joint, or as the whole neck's stiffness: then
+    # each of the joints in series carries NECK_JOINTS times it
+    per_joint = NECK_JOINTS if p("occupant.neck_spring_applies_to") == "whole_neck" else 1
     parent = "upper_body"
     for k in range(NECK_JOINTS):
         is_head = k == NECK_JOINTS - 1
@@ -288,8 +291,8 @@ def _occupant_tree(p: Callable[[str], float], c: CabinGeometry) -> Tree:
                 mass=mass,
                 com=com,
                 inertia=inertia,
-                stiffness=p("occupant.neck_stiffness"),
-                damping=p("occupant.neck_damping"),
+                stiffness=per_joint * p("occupant.neck_stiffness"),
+                damping=per_joint * p("occupant.neck_damping"),
             ),
             parent,
             joint,

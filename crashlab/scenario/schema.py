@@ -164,6 +164,7 @@ SCHEMA: dict[str, Any] = {
         "lumbar_damping": nonneg("N*m*s/rad"),
         "neck_stiffness": pos("N*m/rad"),
         "neck_damping": nonneg("N*m*s/rad"),
+        "neck_spring_applies_to": enum("each_joint", "whole_neck"),
     },
     "seatbelt": {
         "tension_only": BOOL,
