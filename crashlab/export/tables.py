@@ -222,7 +222,7 @@ def _inject_rows(xlsx: bytes, sheet_xml: str, rows_xml: str, n_rows: int, n_cols
 # sheets
 # --------------------------------------------------------------------------------------------
 def summary_rows(result: RunResult) -> list[list[Any]]:
-    """Rows (quantity, value, unit, description) of the summary, then one per event.
+    """Rows (quantity, value, unit, description) of the summary, then one per further event.
 
     Events named ``*_time`` are in seconds; an event that did not happen has an empty value.
     """
@@ -230,6 +230,8 @@ def summary_rows(result: RunResult) -> list[list[Any]]:
         [name, sv.value, sv.unit, sv.description] for name, sv in result.summary.items()
     ]
     for name, value in result.events.items():
+        if name in result.summary:  # already a summary row (e.g. trigger_time): one row each
+            continue
         unit = "s" if name.endswith("_time") else "-"
         what = "event" if value is not None else "event (did not occur)"
         rows.append([name, value, unit, what])
