@@ -498,109 +498,59 @@ def build_model(scenario) -> CrashModel:
 
     c = cabin_model
     v1, occ = "vehicle_1", "occupant"
-    headrest_link = "headrest" if active else "backrest"
-    head_r = c.head_radius
-    contact(
-        "contact_head_headrest",
-        v1,
-        headrest_link,
-        c.headrest_face,
-        occ,
-        "head",
-        c.head_com,
-        head_r,
-        "contacts.head_headrest",
-    )
-    contact(
-        "contact_head_upper_seat",
-        v1,
-        "backrest",
-        c.backrest_face,
-        occ,
-        "head",
-        c.head_com,
-        head_r,
-        "contacts.head_upper_seat",
-    )
+    body_1, headrest_link = "vehicle_1_body", ("headrest" if active else "backrest")
+    r_head = c.head_radius
+    head = (occ, "head", c.head_com, r_head)
+    # name: Table 7 parameters (contacts.<...>), surface (tree, link, plane), point (tree,
+    # link, design point, radius). Pelvis and back rest on two points each.
+    occupant_contacts = [
+        ("head_headrest", "head_headrest", (v1, headrest_link, c.headrest_face), head),
+        ("head_upper_seat", "head_upper_seat", (v1, "backrest", c.backrest_face), head),
+        ("head_dashboard", "head_dashboard", (v1, body_1, c.dashboard_face), head),
+        (
+            "head_upper_body",
+            "head_upper_body",
+            (occ, "upper_body", c.torso_front),
+            (occ, "head", c.chin, 0.0),
+        ),
+        (
+            "upper_body_dashboard",
+            "upper_body_dashboard",
+            (v1, body_1, c.dashboard_face),
+            (occ, "upper_body", c.chest_front, 0.0),
+        ),
+    ]
+    for suffix, point in zip(("rear", "front"), c.pelvis_points, strict=True):
+        occupant_contacts.append(
+            (
+                f"lower_body_lower_seat_{suffix}",
+                "lower_body_lower_seat",
+                (v1, body_1, c.cushion),
+                (occ, "lower_body", point, 0.0),
+            )
+        )
+    for suffix, point in zip(("lower", "upper"), c.torso_back_points, strict=True):
+        occupant_contacts.append(
+            (
+                f"upper_body_backrest_{suffix}",
+                "upper_body_backrest",
+                (v1, "backrest", c.backrest_face),
+                (occ, "upper_body", point, 0.0),
+            )
+        )
     if p("interior.airbag_enabled"):
-        contact(
-            "contact_head_airbag",
-            v1,
-            "vehicle_1_body",
-            c.airbag_face,
-            occ,
-            "head",
-            c.head_com,
-            head_r,
-            "contacts.head_airbag",
-        )
-    contact(
-        "contact_head_dashboard",
-        v1,
-        "vehicle_1_body",
-        c.dashboard_face,
-        occ,
-        "head",
-        c.head_com,
-        head_r,
-        "contacts.head_dashboard",
-    )
-    contact(
-        "contact_head_upper_body",
-        occ,
-        "upper_body",
-        c.torso_front,
-        occ,
-        "head",
-        c.chin,
-        0.0,
-        "contacts.head_upper_body",
-    )
-    contact(
-        "contact_upper_body_dashboard",
-        v1,
-        "vehicle_1_body",
-        c.dashboard_face,
-        occ,
-        "upper_body",
-        c.chest_front,
-        0.0,
-        "contacts.upper_body_dashboard",
-    )
-    for i, point in enumerate(c.pelvis_points):
-        contact(
-            f"contact_lower_body_lower_seat_{'rear' if i == 0 else 'front'}",
-            v1,
-            "vehicle_1_body",
-            c.cushion,
-            occ,
-            "lower_body",
-            point,
-            0.0,
-            "contacts.lower_body_lower_seat",
-        )
-    for i, point in enumerate(c.torso_back_points):
-        contact(
-            f"contact_upper_body_backrest_{'lower' if i == 0 else 'upper'}",
-            v1,
-            "backrest",
-            c.backrest_face,
-            occ,
-            "upper_body",
-            point,
-            0.0,
-            "contacts.upper_body_backrest",
-        )
+        occupant_contacts.append(("head_airbag", "head_airbag", (v1, body_1, c.airbag_face), head))
+    for name, table_7, surface, point in occupant_contacts:
+        contact(f"contact_{name}", *surface, *point, f"contacts.{table_7}")
 
     # vehicle-vehicle contact: striker's front bumper against the struck car's bumper face
-    struck_face_model = struck_cg + struck_face
-    normal = np.array([-striker_direction, 0.0])
+    struck_face_model = Plane(struck_cg + struck_face, np.array([-striker_direction, 0.0]))
     striker_bumper = striker_cg + vehicle.front_bumper * np.array([striker_direction, 1.0])
     contact(
         "contact_vehicle_vehicle",
         v1,
-        "vehicle_1_body",
-        Plane(struck_face_model, normal),
+        body_1,
+        struck_face_model,
         "vehicle_2",
         "vehicle_2_body",
         striker_bumper,
