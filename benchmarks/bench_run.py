@@ -535,10 +535,22 @@ def section_convergence(quick: bool) -> None:
 
 
 def section_other_cases() -> None:
-    for name in ("frontal_35kmh", "rear_20kmh_active"):
-        header(f"4. CONVERGENCE  {name}  (generalized_alpha)")
-        configs = [("generalized_alpha", s) for s in (4.0, 2.0, 1.0, 0.5)]
-        convergence_table(SCENARIOS / f"{name}.yaml", configs, ref_index=3)
+    # every other shipped scenario at its own default step (scenario file), half and quarter
+    names = (
+        "frontal_35kmh",
+        "rear_20kmh_passive",
+        "rear_20kmh_active",
+        "rear_31kmh_passive",
+        "rear_31kmh_active",
+        "rear_40kmh_passive",
+        "rear_40kmh_active",
+    )
+    for name in names:
+        path = SCENARIOS / f"{name}.yaml"
+        step = 1e3 * load_scenario(path)["solver.step"]
+        header(f"4. CONVERGENCE  {name}  (generalized_alpha, default {step:g} ms)")
+        configs = [("generalized_alpha", s) for s in (step, step / 2, step / 4)]
+        convergence_table(path, configs, ref_index=2, default=configs[0], half=configs[1])
 
 
 # ------------------------------------------------------------------------------------------
