@@ -71,10 +71,15 @@ class Outcome:
 
     @property
     def deviation(self) -> float:
-        """Relative deviation from the paper's value (fraction)."""
-        if self.target.value == 0:
+        """Relative deviation from the paper's value (fraction); for a negative target (a peak
+        of negative sign) the deviation of the magnitude, so +50% reads as 'half again as
+        large' either way."""
+        t = self.target.value
+        if t == 0:
             return float("nan")
-        return (self.value - self.target.value) / abs(self.target.value)
+        if t < 0:
+            return (abs(self.value) - abs(t)) / abs(t)
+        return (self.value - t) / abs(t)
 
 
 def load_targets(path: str | Path = DEFAULT_TARGETS) -> list[Target]:

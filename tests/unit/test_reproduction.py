@@ -32,6 +32,12 @@ def test_relative_tolerance_bounds():
     assert Outcome(t, 150.0).deviation == pytest.approx(-0.25)
 
 
+def test_negative_peak_deviation_is_on_the_magnitude():
+    t = Target("f", "s", "q", -80.0, "m/s^2", {"relative": 0.2}, "Section 4.1")
+    assert Outcome(t, -120.0).deviation == pytest.approx(0.5)
+    assert not Outcome(t, -120.0).met and Outcome(t, -70.0).met
+
+
 def test_reduction_target_from_two_runs():
     t = Target("r", "active", "head_acceleration_resultant_peak", 37.0, "%", {"relative": 0.2},
                "Section 5", kind="reduction", reference="passive")
