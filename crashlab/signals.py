@@ -217,9 +217,12 @@ def mechanical_energy(model: CrashModel, raw: RawSolution) -> pd.DataFrame:
     for name, law in model.laws.items():
         length = raw.sensors[f"{name}_length"][:steps, 1:]
         if law.kind == "contact":
-            out["connectors"] += _contact_energy(
+            stored = _contact_energy(
                 law.reference - length[:, 0], law.stiffness, law.width, law.smoothing
             )
+            if law.bounded:  # off its patch the surface is not there: nothing is stored
+                stored = np.where(raw.sensors[name][:steps, 1] != 0.0, stored, 0.0)
+            out["connectors"] += stored
         elif law.kind == "road":
             out["connectors"] += _contact_energy(
                 law.reference - length[:, 1], law.stiffness, 0.0, "none"

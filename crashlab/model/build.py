@@ -35,6 +35,9 @@ from crashlab.model.headrest import HeadrestController
 # Far point behind each contact surface: the spring-damper length between it and the contact
 # point is the gap to second order in sliding (error s^2 / 2L: 0.1 m slide -> 0.1 mm).
 FAR_DISTANCE = 50.0
+# Chin-chest contact patch along the torso axis, from the chin's design foot [m]: 0.30 m down
+# the sternum, 20 mm up (the chin rises above the sternum in extension and must not touch).
+CHEST_EXTENT = (-0.30, 0.02)
 # Penalty that holds the vehicles' x while the occupant settles [N/m].
 SETTLE_HOLD_STIFFNESS = 1.0e8
 
@@ -125,6 +128,7 @@ class ConnectorLaw:
     width: float = 0.0
     smoothing: str = "none"
     one_sided: bool = True
+    bounded: bool = False  # a surface of finite extent: stores energy only while it pushes
 
 
 def _combine(parts: list[tuple[float, np.ndarray, float]]) -> tuple[float, np.ndarray, float]:
@@ -383,6 +387,37 @@ def _contact_user_function(stiffness: float, damping: float, width: float, kind:
     return spring_force
 
 
+def _bounded_contact_user_function(
+    stiffness: float,
+    damping: float,
+    width: float,
+    kind: str,
+    markers: tuple[int, int, int],
+    extent: tuple[float, float],
+):
+    """Eq. 14 on a surface patch: only while the point's slide along the surface, measured
+    from its design foot (the tangent is the normal turned +90 deg), lies within ``extent``
+    [m]. An infinite plane would catch the chin behind the chest in extension."""
+    far_marker, point_marker, foot_marker = markers
+    low, high = extent
+    position = exu.OutputVariableType.Position
+
+    def spring_force(mbs, t, item, deltaL, deltaL_t, k, d, f):  # noqa: N803 (Exudyn's names)
+        if deltaL >= 0.0:  # not touching: skip the marker look-ups
+            return 0.0
+        far = mbs.GetMarkerOutput(far_marker, position)
+        point = mbs.GetMarkerOutput(point_marker, position)
+        foot = mbs.GetMarkerOutput(foot_marker, position)
+        nx, ny = point[0] - far[0], point[1] - far[1]
+        norm = math.hypot(nx, ny)
+        slide = ((point[0] - foot[0]) * -ny + (point[1] - foot[1]) * nx) / norm
+        if not low <= slide <= high:
+            return 0.0
+        return -contact_force(-deltaL, -deltaL_t, stiffness, damping, width, kind)
+
+    return spring_force
+
+
 def build_model(scenario) -> CrashModel:
     """Assemble the scenario's bodies, joints and forces into an Exudyn system.
 
@@ -463,6 +498,7 @@ def build_model(scenario) -> CrashModel:
         radius: float,
         section: str,
         smoothing_section: str = "contacts",
+        extent: tuple[float, float] | None = None,
     ) -> None:
         # the far point sits behind the contact point's foot on the surface, so the
         # spring length is the gap exactly at design and to second order in sliding
@@ -478,16 +514,22 @@ def build_model(scenario) -> CrashModel:
         k, c = p(f"{section}.stiffness"), p(f"{section}.damping")
         width = p(f"{smoothing_section}.smoothing_width")
         kind = p(f"{smoothing_section}.smoothing")
-        user = _contact_user_function(k, c, width, kind)
-        laws[name] = ConnectorLaw("contact", k, FAR_DISTANCE + radius, width, kind)
-        # the gap measured when the model is built: distance minus the reference length
+        far_marker = markers.on(plane_tree, plane_link, far)
+        point_marker = markers.on(point_tree, point_link, point)
+        if extent is None:
+            user = _contact_user_function(k, c, width, kind)
+        else:
+            foot_marker = markers.on(plane_tree, plane_link, foot)
+            user = _bounded_contact_user_function(
+                k, c, width, kind, (far_marker, point_marker, foot_marker), extent
+            )
+        laws[name] = ConnectorLaw(
+            "contact", k, FAR_DISTANCE + radius, width, kind, bounded=extent is not None
+        )
         contacts[name] = mbs.AddObject(
             eii.ObjectConnectorSpringDamper(
                 name=name,
-                markerNumbers=[
-                    markers.on(plane_tree, plane_link, far),
-                    markers.on(point_tree, point_link, point),
-                ],
+                markerNumbers=[far_marker, point_marker],
                 referenceLength=FAR_DISTANCE + radius,
                 stiffness=k,
                 damping=c,
@@ -540,8 +582,12 @@ def build_model(scenario) -> CrashModel:
         )
     if p("interior.airbag_enabled"):
         occupant_contacts.append(("head_airbag", "head_airbag", (v1, body_1, c.airbag_face), head))
+    # the chest is a patch, not a plane: from the chin's design height down the sternum
+    extents = {"head_upper_body": CHEST_EXTENT}
     for name, table_7, surface, point in occupant_contacts:
-        contact(f"contact_{name}", *surface, *point, f"contacts.{table_7}")
+        contact(
+            f"contact_{name}", *surface, *point, f"contacts.{table_7}", extent=extents.get(name)
+        )
 
     # vehicle-vehicle contact: striker's front bumper against the struck car's bumper face
     struck_face_model = Plane(struck_cg + struck_face, np.array([-striker_direction, 0.0]))

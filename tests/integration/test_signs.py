@@ -118,3 +118,15 @@ def test_delta_v_in_kmh(case, request):
     # momentum transfer (m2 / (m1 + m2) of the closing speed for a plastic impact): ~half
     speed = run.model.p("collision.striker_speed")
     assert 0.4 * speed < dv < 0.65 * speed
+
+
+def test_chin_touches_the_chest_only_in_flexion(rear, frontal):
+    # the chest is a finite patch: in the rear impact's extension the head moves up to 0.2 m
+    # behind T1, where an infinite chest plane would push the chin (a spurious ~580 N)
+    th = rear.result.time_histories
+    extension = th["head_torso_rotation_deg"] > 0.0
+    assert th["contact_head_upper_body"][extension].max() == 0.0
+    # in the frontal flexion it does touch
+    th = frontal.result.time_histories
+    flexion = th["head_torso_rotation_deg"] < -20.0
+    assert th["contact_head_upper_body"][flexion].max() > 100.0
