@@ -132,6 +132,7 @@ contacts:
   upper_body_dashboard: {stiffness: {value: 100000 N/m, source: "Table 7"}, damping: {value: 1000 N*s/m, source: "Table 7"}}
   lower_body_lower_seat: {stiffness: {value: 10000 N/m, source: "Table 7"}, damping: {value: 1000 N*s/m, source: "Table 7"}}
   upper_body_backrest: {stiffness: {value: 50000 N/m, source: "assumed: not in Table 7 (Table 1 item 4 has no value); stiff enough to hold the torso within a few cm under the pulse"}, damping: {value: 1000 N*s/m, source: "assumed: as the other occupant contacts of Table 7"}}
+  lower_body_backrest: {stiffness: {value: 50000 N/m, source: "assumed: not in Table 7; the pelvis against the lower seat back, as upper body-backrest"}, damping: {value: 1000 N*s/m, source: "assumed: as the other occupant contacts of Table 7"}}
   smoothing: smoothstep
   smoothing_width: {value: 5 mm, source: "assumed: short transition that removes the damping jump at touch-down"}
 

@@ -571,6 +571,14 @@ def build_model(scenario) -> CrashModel:
                 (occ, "lower_body", point, 0.0),
             )
         )
+    occupant_contacts.append(
+        (
+            "lower_body_backrest",
+            "lower_body_backrest",
+            (v1, "backrest", c.backrest_face),
+            (occ, "lower_body", c.pelvis_back, 0.0),
+        )
+    )
     for suffix, point in zip(("lower", "upper"), c.torso_back_points, strict=True):
         occupant_contacts.append(
             (

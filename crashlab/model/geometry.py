@@ -92,6 +92,7 @@ class CabinGeometry:
     chin: np.ndarray
     pelvis_points: tuple[np.ndarray, np.ndarray]
     lap_point: np.ndarray
+    pelvis_back: np.ndarray  # on the backrest face at H-point height
     head_radius: float
 
 
@@ -126,6 +127,9 @@ def cabin_geometry(p: Param) -> CabinGeometry:
     )
     chest_front = lumbar + 0.6 * torso_length * backrest_axis + 0.5 * depth * backrest_normal
     backrest_face = Plane(back[0], backrest_normal)
+    # where the backrest face passes the H-point's height: the back of the pelvis
+    along = (hpoint[1] - back[0][1]) / backrest_axis[1]
+    pelvis_back = back[0] + along * backrest_axis
 
     neck_length = p(o + "neck_length")
     neck_angle = p(o + "neck_angle")
@@ -173,6 +177,7 @@ def cabin_geometry(p: Param) -> CabinGeometry:
         chin=chin,
         pelvis_points=pelvis_points,
         lap_point=hpoint + np.array([0.10, 0.0]),
+        pelvis_back=pelvis_back,
         head_radius=head_radius,
     )
     check_cabin(geometry)

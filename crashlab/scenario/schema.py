@@ -183,6 +183,7 @@ SCHEMA: dict[str, Any] = {
         "upper_body_dashboard": _contact(),
         "lower_body_lower_seat": _contact(),
         "upper_body_backrest": _contact(),
+        "lower_body_backrest": _contact(),
         "smoothing": enum("none", "linear", "smoothstep"),
         "smoothing_width": nonneg("m"),
     },

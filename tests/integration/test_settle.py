@@ -114,7 +114,11 @@ def test_seat_contacts_at_t0_carry_the_weight(quiet):
         return np.sin(angle) * normal[0] + np.cos(angle) * normal[1]
 
     cushion = th["contact_lower_body_lower_seat_rear"] + th["contact_lower_body_lower_seat_front"]
-    back = th["contact_upper_body_backrest_lower"] + th["contact_upper_body_backrest_upper"]
+    back = (
+        th["contact_upper_body_backrest_lower"]
+        + th["contact_upper_body_backrest_upper"]
+        + th["contact_lower_body_backrest"]  # the pelvis on the backrest face
+    )
     vertical = cushion * up(cabin.cushion.normal, pitch) + back * up(
         cabin.backrest_face.normal, backrest
     )
