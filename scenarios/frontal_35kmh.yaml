@@ -10,6 +10,6 @@ collision:
 interior:
   airbag_enabled: {value: true, source: "Section 4.1 (airbag in the frontal case)"}
 solver:
-  # two nearly equal head-acceleration humps: at 2 ms the later one wins by 1.3%; at 1 ms the
-  # peak is within 0.1% of the 0.5 ms run (benchmarks/bench_run.py)
-  step: {value: 1 ms, source: "calibrated: peak head acceleration within 1% of the half-step run"}
+  # two nearly equal head-acceleration humps (about 110 and 135 ms): at 1 ms the later one wins
+  # by 2.9%; at 0.5 ms the peak is within 0.1% of the 0.25 ms run (benchmarks/bench_run.py)
+  step: {value: 0.5 ms, source: "calibrated: peak head acceleration within 1% of the half-step run"}

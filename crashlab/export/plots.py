@@ -54,10 +54,16 @@ _GROUP_STYLE = {
 # --------------------------------------------------------------------------------------------
 # helpers
 # --------------------------------------------------------------------------------------------
-def _figure(width: float = 6.4, height: float = 3.6, layout: str | None = "constrained") -> Figure:
-    """A Figure [inches] with its own Agg canvas (not registered with pyplot)."""
+def _figure(width: float = 6.4, height: float = 3.6, layout: str | None = None) -> Figure:
+    """A Figure [inches] with its own Agg canvas (not registered with pyplot).
+
+    Fixed margins by default: a layout engine draws every figure twice (a third of the
+    plotting time), and these plots all have one axes with the same labels.
+    """
     fig = Figure(figsize=(width, height), dpi=DPI, layout=layout)
     FigureCanvasAgg(fig)
+    if layout is None:
+        fig.subplots_adjust(left=0.12, right=0.88, bottom=0.14, top=0.9)  # room for a twin axis
     return fig
 
 
