@@ -142,7 +142,7 @@ headrest:
   sensor_z: {value: 0.0 m, source: "assumed: at body CG height"}
   sensor_filter_cutoff: {value: 0 Hz, source: "assumed: 0 means no filter, as Eq. 13 compares the raw signal"}
   threshold: {value: 50 m/s^2, source: "Eq. 13 (a_thresh)"}
-  force: {value: 800 N, source: "calibrated: F_max is not given; best mean Section 5 peak reduction over a 700-900 N x 40-80 mm stroke grid (README)"}
+  force: {value: 800 N, source: "calibrated: F_max is not given; best mean Section 5 peak reduction over a 400-1200 N x 40-80 mm stroke grid (README)"}
   force_profile: step             # step | ramp
   ramp_time: {value: 10 ms, source: "assumed: used only with force_profile: ramp"}
   activation_delay: {value: 0 ms, source: "assumed: Eq. 13 applies the force as soon as the threshold is crossed"}
