@@ -10,9 +10,7 @@ BASE = Path(__file__).resolve().parents[2] / "scenarios" / "base.yaml"
 def _scenarios(tmp_path: Path) -> Path:
     folder = tmp_path / "scen"
     folder.mkdir()
-    (folder / "short_rear.yaml").write_text(
-        f"extends: {BASE}\ncollision:\n  duration: 0.3 s\n"
-    )
+    (folder / "short_rear.yaml").write_text(f"extends: {BASE}\ncollision:\n  duration: 0.3 s\n")
     return folder
 
 
@@ -30,8 +28,15 @@ def _targets(tmp_path: Path, value: float) -> Path:
 def test_reproduce_reports_met_and_writes_markdown(invoke, tmp_path):
     out = tmp_path / "table.md"
     # the struck car reaches 18.6 km/h at 33 km/h (README): 18 +-10% is met
-    result = invoke("reproduce", "--targets", _targets(tmp_path, 18), "--scenarios",
-                    _scenarios(tmp_path), "--markdown", out)
+    result = invoke(
+        "reproduce",
+        "--targets",
+        _targets(tmp_path, 18),
+        "--scenarios",
+        _scenarios(tmp_path),
+        "--markdown",
+        out,
+    )
     assert result.exit_code == 0, result.output
     assert "| dv | short_rear | 18 km/h |" in result.stdout
     assert "1 of 1 targets met." in result.stdout
@@ -39,8 +44,9 @@ def test_reproduce_reports_met_and_writes_markdown(invoke, tmp_path):
 
 
 def test_reproduce_reports_a_miss(invoke, tmp_path):
-    result = invoke("reproduce", "--targets", _targets(tmp_path, 30), "--scenarios",
-                    _scenarios(tmp_path))
+    result = invoke(
+        "reproduce", "--targets", _targets(tmp_path, 30), "--scenarios", _scenarios(tmp_path)
+    )
     assert result.exit_code == 0
     assert "**no**" in result.stdout and "0 of 1 targets met." in result.stdout
 

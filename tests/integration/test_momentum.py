@@ -48,8 +48,9 @@ def test_momentum_not_conserved_with_brakes(crash):
     assert deviation > 10 * MOMENTUM_TOLERANCE
     t = run.time
     # before the first brake application it is still conserved
-    first_brake = min(run.model.p("vehicle_1.brake.start_time"),
-                      run.model.p("vehicle_2.brake.start_time"))
+    first_brake = min(
+        run.model.p("vehicle_1.brake.start_time"), run.model.p("vehicle_2.brake.start_time")
+    )
     before = t < first_brake
     early = np.max(np.abs(p[before] - p[0])) / abs(p[0])
     assert early < MOMENTUM_TOLERANCE

@@ -23,8 +23,9 @@ def test_never_pulls_when_separating_fast(kind):
 
 def test_plain_kelvin_voigt_beyond_the_transition():
     # past the width s = 1: f = k d + b d' exactly (float arithmetic on small integers)
-    assert contact_force(0.02, 0.5, K, B, W, "smoothstep") == pytest.approx(K * 0.02 + B * 0.5,
-                                                                            rel=1e-15)
+    assert contact_force(0.02, 0.5, K, B, W, "smoothstep") == pytest.approx(
+        K * 0.02 + B * 0.5, rel=1e-15
+    )
 
 
 @pytest.mark.parametrize("kind", ["linear", "smoothstep"])

@@ -39,8 +39,17 @@ def test_negative_peak_deviation_is_on_the_magnitude():
 
 
 def test_reduction_target_from_two_runs():
-    t = Target("r", "active", "head_acceleration_resultant_peak", 37.0, "%", {"relative": 0.2},
-               "Section 5", kind="reduction", reference="passive")
+    t = Target(
+        "r",
+        "active",
+        "head_acceleration_resultant_peak",
+        37.0,
+        "%",
+        {"relative": 0.2},
+        "Section 5",
+        kind="reduction",
+        reference="passive",
+    )
     results = {"active": _result("active", 110.0), "passive": _result("passive", 175.0)}
     (outcome,) = evaluate([t], results)
     assert outcome.value == pytest.approx(100 * (1 - 110 / 175))  # 37.1 %

@@ -71,8 +71,11 @@ def test_shipped_scenarios_content() -> None:
     # after the impact (paper Fig. 16).
     base = load_scenario(BASE)
     differ = {k for k, p in rear33.parameters.items() if p.value != base.parameters[k].value}
-    brake = {"vehicle_2.brake.enabled", "vehicle_2.brake.start_time",
-             "vehicle_2.brake.deceleration"}
+    brake = {
+        "vehicle_2.brake.enabled",
+        "vehicle_2.brake.start_time",
+        "vehicle_2.brake.deceleration",
+    }
     assert differ - {"name", "description"} == brake
 
 
