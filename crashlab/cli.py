@@ -299,6 +299,17 @@ def reproduce(
             raise
         _error(str(exc))
         raise typer.Exit(EXIT_SOLVER if isinstance(exc, SolverError) else EXIT_INPUT) from None
+    except KeyboardInterrupt:
+        if debug:
+            raise
+        _error("interrupted")
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    except Exception as exc:
+        if debug:
+            raise
+        _error(f"internal error: {type(exc).__name__}: {exc}")
+        typer.echo(REPORT_HINT, err=True)
+        raise typer.Exit(EXIT_INTERNAL) from None
     typer.echo(table)
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import yaml
 
-from crashlab.errors import CrashlabError, ScenarioError
+from crashlab.errors import ScenarioError
 from crashlab.result import RunResult
 
 # relative to the working directory: the repository root, as in the README
@@ -138,10 +138,9 @@ def reproduce(
         if progress:
             progress(name)
         path = Path(scenarios_dir) / f"{name}.yaml"
-        try:
-            results[name] = check_complete(simulate(load_scenario(path)))
-        except CrashlabError as error:
-            raise CrashlabError(f"reproduction run {name} failed: {error}") from None
+        # errors keep their type (a solver failure stays a SolverError, exit 3) and name the
+        # scenario file themselves
+        results[name] = check_complete(simulate(load_scenario(path)))
     return evaluate(targets, results)
 
 

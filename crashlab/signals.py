@@ -237,9 +237,10 @@ def mechanical_energy(model: CrashModel, raw: RawSolution) -> pd.DataFrame:
     return frame
 
 
-# Energy may rise above its running minimum by this fraction of the initial energy before a
-# run counts as unstable. A stable passive run rises by ~1e-11 J (rounding; tests/integration);
-# an explicit method going unstable grows exponentially and crosses this within a few steps.
+# Energy may rise above its running minimum by this fraction of the initial kinetic energy
+# (at least 1 J) before a run counts as unstable. A stable passive run rises by ~1e-11 J
+# (rounding; tests/integration); an explicit method going unstable grows exponentially and
+# crosses this within a few steps.
 ENERGY_GROWTH_TOLERANCE = 0.005
 
 
@@ -253,7 +254,8 @@ def energy_growth(model: CrashModel, raw: RawSolution) -> str | None:
     total = energy["total"].to_numpy()
     if total.size < 2:
         return None
-    allowance = ENERGY_GROWTH_TOLERANCE * abs(total[0])
+    # scaled by the kinetic energy at the start (the gravity term depends on where z = 0 is)
+    allowance = ENERGY_GROWTH_TOLERANCE * max(float(energy["kinetic"].iloc[0]), 1.0)
     if model.controller.enabled:
         allowance += model.p("headrest.force") * 1.5 * model.p("headrest.stroke")
     rise = total - np.minimum.accumulate(total)
@@ -349,9 +351,25 @@ def summarise(histories: pd.DataFrame, trigger_time: float | None) -> dict[str, 
         "largest |head CG - T1 x displacement| from the start, vehicle frame",
     )
     for column in histories.columns:
-        if column.startswith("contact_") or column.endswith("_force") and column.startswith("seat"):
+        if column.startswith("contact_"):  # compressive positive: the peak is the largest push
             value, when = peak(t, histories[column].to_numpy(), absolute=False)
             put(f"{column}_peak", value, "N", f"peak {column.replace('_', ' ')}")
+        elif column.startswith("seatbelt_"):
+            # positive: holding the occupant back; negative: the linear belt spring pulling
+            # the occupant forward (Table 5, Eq. 5), which a real belt cannot
+            force = histories[column].to_numpy()
+            put(
+                f"{column}_max",
+                force.max() if force.size else float("nan"),
+                "N",
+                f"largest {column.replace('_', ' ')} holding the occupant back",
+            )
+            put(
+                f"{column}_min",
+                force.min() if force.size else float("nan"),
+                "N",
+                f"most negative {column.replace('_', ' ')} (the spring pulling forward)",
+            )
     stroke = histories["headrest_stroke"].to_numpy()
     put(
         "headrest_stroke_peak",

@@ -183,6 +183,9 @@ def solve(model: CrashModel) -> RawSolution:
     try:
         ok = mbs.SolveDynamic(settings, solverType=solver_type)
     except Exception as error:  # Exudyn raises plain RuntimeError/ValueError on divergence
+        if "KeyboardInterrupt" in str(error):
+            # Ctrl-C lands in a user function; Exudyn reports it as a solver error
+            raise KeyboardInterrupt from None
         ok, failure = False, f"solver stopped: {error}"
     wall["solve"] = wallclock.perf_counter() - t1
 

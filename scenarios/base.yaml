@@ -65,7 +65,7 @@ vehicle_contact:
   # Eq. 14: f = s(d) (k d + b d'). The paper does not give s(d); a smoothstep over this
   # penetration width keeps the damping term from jumping to b*v at first contact.
   smoothing: smoothstep           # none | linear | smoothstep
-  smoothing_width: {value: 310 mm, source: "calibrated: peak crush at 35 km/h equals the Table 8 EES average deformation of 0.217 m (two-mass model of Table 3 masses, Table 7 k and b)"}
+  smoothing_width: {value: 310 mm, source: "calibrated: peak crush at 35 km/h equals the Table 8 EES average deformation of 0.217 m (two-mass model: struck 1521 kg and striker 1530 kg, the Table 3 masses with wheels, interior and occupant; Table 7 k and b)"}
 
 interior:
   dashboard_mass: {value: 50 kg, source: "Table 3 (M_dnh)"}
@@ -81,13 +81,13 @@ interior:
   backrest_pivot_z: {value: -50 mm, source: "assumed: recliner pivot below the H-point"}
   backrest_angle: {value: 25 deg, source: "assumed: SAE J826 design torso angle of 25 deg"}
   backrest_length: {value: 0.62 m, source: "assumed: seat back height of a sedan front seat"}
-  backrest_inertia: {value: 4.0 kg*m^2, source: "assumed: 35 kg over 0.62 m, about the pivot"}
+  backrest_inertia: {value: 1.1 kg*m^2, source: "assumed: 35 kg spread evenly over 0.62 m (m L^2 / 12), about its centre of mass"}
   backrest_stiffness: {value: 200 N*m/deg, source: "Table 5 (upper seat-lower seat)"}
   backrest_damping: {value: 10 N*m*s/deg, source: "Table 5 (upper seat-lower seat)"}
   headrest_height: {value: 0.80 m, source: "assumed: headrest centre along the backrest from the pivot, level with the head centre of mass"}
   backset: {value: 60 mm, source: "assumed: typical sedan backset (IIHS geometry 'good' below 70 mm)"}
   dashboard_x: {value: 0.45 m, source: "assumed: dashboard/steering-wheel face 0.55 m ahead of the H-point (vehicle-frame x)"}
-  airbag_x: {value: -0.06 m, source: "assumed: deployed airbag rear face 0.11 m ahead of the face at design (vehicle-frame x), reached in flexion"}
+  airbag_x: {value: -0.06 m, source: "assumed: deployed airbag rear face 0.125 m ahead of the face at design (vehicle-frame x), reached in flexion"}
 
 occupant:
   # 50th percentile male, total 71 kg without limbs (Table 3); segment sizes and inertias from

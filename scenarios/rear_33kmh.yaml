@@ -16,4 +16,4 @@ vehicle_2:
   brake:
     enabled: {value: true, source: "Section 4.2, Fig. 16 (the model's striker braked)"}
     start_time: {value: 0.2 s, source: "Section 4.2, Fig. 16 (end of the 0.1-0.2 s impact phase)"}
-    deceleration: {value: 0.34 g, source: "calibrated: about 15 -> 5 km/h in 0.8 s (Fig. 16): 2.8 m/s / 0.8 s"}
+    deceleration: {value: 0.34 g, source: "calibrated: brings the striker from 14.5 km/h after the impact to 5 km/h at 1.0 s (Fig. 16: 5 km/h within 0.8 s of the impact)"}

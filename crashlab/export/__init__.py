@@ -11,9 +11,12 @@ from __future__ import annotations
 
 import importlib
 import multiprocessing
+import multiprocessing.connection
 import os
+import signal
 import sys
 import time
+import traceback
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -124,6 +127,8 @@ def write_results(
         if plots_enabled:
             worker = plot_worker if plot_worker is not None else PlotWorker()
             worker.submit(result, tmp)
+        elif plot_worker is not None:
+            plot_worker.close()
         try:
             # Module-attribute calls (not names imported above) so a monkeypatched writer is
             # the one used -- the atomicity tests rely on that.
@@ -167,6 +172,8 @@ class PlotWorker:
     Where forking is not possible it plots in-process at ``wait()``.
     """
 
+    TIMEOUT = 120.0  # s: five PNGs take ~0.3 s; a child that takes this long is stuck
+
     def __init__(self) -> None:
         self._job: tuple[RunResult, Path] | None = None
         self._process = None
@@ -177,26 +184,36 @@ class PlotWorker:
         child_in, self._to_child = context.Pipe(duplex=False)
         self._from_child, child_out = context.Pipe(duplex=False)
         self._process = context.Process(
-            target=self._serve, args=(child_in, child_out), name="crashlab-plots", daemon=True
+            target=self._serve,
+            args=(child_in, child_out, (self._to_child, self._from_child)),
+            name="crashlab-plots",
+            daemon=True,
         )
         self._process.start()
         child_in.close()
         child_out.close()
 
     @staticmethod
-    def _serve(receive: Any, send: Any) -> None:
-        importlib.import_module("crashlab.export.plots")  # the slow part, done ahead
+    def _serve(receive: Any, send: Any, parent_ends: tuple[Any, ...]) -> None:
+        # Ctrl-C is the parent's to handle: it stops this child with close()
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        for end in parent_ends:  # the fork copied them: close, or recv() never sees EOF
+            end.close()
         try:
+            importlib.import_module("crashlab.export.plots")  # the slow part, done ahead
             result, folder = receive.recv()
         except EOFError:  # the parent had nothing to plot
             return
+        except BaseException:
+            send.send(("error", (None, traceback.format_exc())))
+            return
         try:
             send.send(("ok", [str(p) for p in _write_plots(result, Path(folder))]))
-        except BaseException as error:  # noqa: BLE001 -- everything goes back to the parent
+        except BaseException as error:  # everything goes back to the parent
             try:
-                send.send(("error", error))
+                send.send(("error", (error, traceback.format_exc())))
             except Exception:  # the exception itself does not pickle
-                send.send(("error", ExportError(f"plotting failed: {error!r}")))
+                send.send(("error", (None, traceback.format_exc())))
         finally:
             send.close()
 
@@ -204,8 +221,7 @@ class PlotWorker:
         """Start drawing ``result``'s PNGs into ``folder``."""
         self._job = (result, Path(folder))
         if self._process is not None:
-            # the module globals the tests monkeypatch are the child's fork-time copies; the
-            # result itself travels pickled (a few MB, milliseconds)
+            # the result travels pickled (a few MB, milliseconds)
             self._to_child.send((result, str(folder)))
             self._to_child.close()
 
@@ -215,20 +231,37 @@ class PlotWorker:
             raise ExportError("PlotWorker.wait() without submit()")
         if self._process is None:
             return _write_plots(*self._job)
+        ready = multiprocessing.connection.wait(
+            [self._from_child, self._process.sentinel], timeout=self.TIMEOUT
+        )
+        if not ready:
+            self.close()
+            raise ExportError(f"the plotting process did not finish within {self.TIMEOUT:g} s")
         try:
             status, payload = self._from_child.recv()
-        except EOFError:
+        except (EOFError, OSError):
             self._process.join()
             raise ExportError(
                 f"the plotting process died (exit code {self._process.exitcode})"
             ) from None
         self._process.join()
-        if status == "error":
-            raise payload
-        return [Path(p) for p in payload]
+        if status == "ok":
+            return [Path(p) for p in payload]
+        error, text = payload
+        if error is None:
+            raise ExportError(f"plotting failed: {text.strip().splitlines()[-1]}")
+        if hasattr(error, "add_note"):
+            error.add_note(f"in the plotting process:\n{text}")
+        raise error
 
     def close(self) -> None:
         """Stop the child if it is still running (nothing submitted, or cancelled)."""
-        if self._process is not None and self._process.is_alive():
+        if self._process is None:
+            return
+        if not self._job:
+            # an unused child sees end-of-file once its import is done, and leaves
+            self._to_child.close()
+            self._process.join(timeout=5.0)
+        if self._process.is_alive():  # cancelled mid-plot, or stuck
             self._process.terminate()
             self._process.join()

@@ -196,22 +196,37 @@ def _vehicle_tree(
     return tree
 
 
+HEADREST_INERTIA = 0.01  # kg m^2 about its centre: a 3 kg pad of about 0.2 m x 0.1 m
+
+
 def _seat_links(tree: Tree, p: Callable[[str], float], c: CabinGeometry, active: bool) -> None:
-    """Seat back (revolute, Table 5 torsion spring) and headrest on vehicle 1's body."""
+    """Seat back (revolute, Table 5 torsion spring) and headrest on vehicle 1's body.
+
+    The headrest is at its centre in both modes: rigidly part of the backrest link when
+    passive, on its own guide when active, so the two differ only by the guide and actuator.
+    """
+    pivot = c.backrest_pivot
+    backrest = (
+        p("interior.upper_seat_mass"),
+        0.5 * p("interior.backrest_length") * c.backrest_axis,  # from the pivot
+        p("interior.backrest_inertia"),
+    )
+    headrest = (p("interior.headrest_mass"), c.headrest_centre - pivot, HEADREST_INERTIA)
+    mass, com, inertia = _combine([backrest] if active else [backrest, headrest])
     tree.add(
         Link(
             "backrest",
             exu.JointType.RevoluteZ,
             -1,
             np.zeros(2),
-            mass=p("interior.upper_seat_mass") + (0.0 if active else p("interior.headrest_mass")),
-            com=0.5 * p("interior.backrest_length") * c.backrest_axis,
-            inertia=p("interior.backrest_inertia"),
+            mass=mass,
+            com=com,
+            inertia=inertia,
             stiffness=p("interior.backrest_stiffness"),
             damping=p("interior.backrest_damping"),
         ),
         "vehicle_1_body",
-        c.backrest_pivot,
+        pivot,
     )
     if active:
         # prismatic guide along the headrest's forward normal (Eqs. 10-12: k_hr, d_hr)
@@ -222,7 +237,7 @@ def _seat_links(tree: Tree, p: Callable[[str], float], c: CabinGeometry, active:
                 -1,
                 np.zeros(2),
                 mass=p("interior.headrest_mass"),
-                inertia=0.01,
+                inertia=HEADREST_INERTIA,
                 stiffness=p("headrest.guide_stiffness"),
                 damping=p("headrest.guide_damping"),
             ),

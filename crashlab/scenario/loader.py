@@ -331,7 +331,10 @@ def _parse_leaf(path: str, spec: Field, raw: _Raw) -> Parameter:
         items = val
         if isinstance(items, str):  # from --set: "[0, 0.05]" or "0, 0.05"
             text = items.strip()
-            items = yaml.safe_load(text if text.startswith("[") else f"[{text}]")
+            try:
+                items = yaml.safe_load(text if text.startswith("[") else f"[{text}]")
+            except yaml.YAMLError:
+                raise fail(f"expected a list of times, e.g. [0.0, 0.05], got {val!r}") from None
         if not isinstance(items, list):
             raise fail(f"expected a list of times, e.g. [0.0, 0.05], got {val!r}")
         values: list[float] = []

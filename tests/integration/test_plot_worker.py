@@ -1,0 +1,66 @@
+"""The forked plotting worker: results, errors and shutdown."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import crashlab
+from crashlab.errors import ExportError
+from crashlab.export import PlotWorker, plots
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+
+
+@pytest.fixture(scope="module")
+def result():
+    sc = crashlab.load_scenario(SCENARIOS / "rear_33kmh.yaml", ["collision.duration=0.3 s"])
+    return crashlab.simulate(sc)
+
+
+def test_worker_writes_the_pngs(result, tmp_path):
+    worker = PlotWorker()
+    assert worker._process is not None  # Linux: a real child process
+    worker.submit(result, tmp_path)
+    paths = worker.wait()
+    assert sorted(p.name for p in paths) == sorted(plots.PLOT_FILES)
+    assert all(p.stat().st_size > 1000 for p in paths)
+    assert not worker._process.is_alive()
+
+
+def test_error_in_the_child_is_raised_in_the_parent(result, tmp_path, monkeypatch):
+    def broken(result, folder):
+        raise RuntimeError("no ink")
+
+    # the fork copies the patched module: the child plots with `broken`
+    monkeypatch.setattr(plots, "write_plots", broken)
+    worker = PlotWorker()
+    worker.submit(result, tmp_path)
+    with pytest.raises(RuntimeError, match="no ink"):
+        worker.wait()
+
+
+def test_unused_worker_leaves_at_close():
+    worker = PlotWorker()
+    worker.close()
+    assert not worker._process.is_alive()
+    # it saw end-of-file and returned by itself (terminate() would leave exit code -15)
+    assert worker._process.exitcode == 0
+
+
+def test_serial_fallback(result, tmp_path, monkeypatch):
+    monkeypatch.setenv("CRASHLAB_SERIAL_EXPORT", "1")
+    worker = PlotWorker()
+    assert worker._process is None
+    worker.submit(result, tmp_path)
+    assert len(worker.wait()) == len(plots.PLOT_FILES)
+
+
+def test_wait_without_submit_is_an_error():
+    worker = PlotWorker()
+    try:
+        with pytest.raises(ExportError):
+            worker.wait()
+    finally:
+        worker.close()
