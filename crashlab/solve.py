@@ -88,7 +88,10 @@ def settle(model: CrashModel, method: str = "static") -> dict[str, np.ndarray]:
         settings.timeIntegration.endTime = 1.0
         settings.timeIntegration.numberOfSteps = 500
         settings.timeIntegration.generalizedAlpha.spectralRadius = 0.5
-        ok = mbs.SolveDynamic(settings, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+        try:
+            ok = mbs.SolveDynamic(settings, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+        except Exception:  # Exudyn's own solver errors: reported below as ours
+            ok = False
     _set_hold(model, 0.0)
     if not ok:
         raise SolverError(f"settling the occupant ({method}) did not converge")

@@ -425,6 +425,8 @@ def _bounded_contact_user_function(
         foot = mbs.GetMarkerOutput(foot_marker, position)
         nx, ny = point[0] - far[0], point[1] - far[1]
         norm = math.hypot(nx, ny)
+        if not norm > 0.0:  # a blown-up state (NaN): the solver reports it
+            return 0.0
         slide = ((point[0] - foot[0]) * -ny + (point[1] - foot[1]) * nx) / norm
         if not low <= slide <= high:
             return 0.0

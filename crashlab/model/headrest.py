@@ -36,7 +36,13 @@ class HeadrestController:
     history: list[tuple[float, float, float, float]] = field(default_factory=list)
 
     def update(self, time: float, acceleration: float) -> None:
-        """Feed one sensor sample: time [s], longitudinal acceleration [m/s^2]."""
+        """Feed one sensor sample: time [s], longitudinal acceleration [m/s^2].
+
+        A sample at or before the last one means the solver rejected a step and repeats it:
+        the controller forgets everything from that time on first.
+        """
+        if self._last_time is not None and time <= self._last_time:
+            self._rewind(time)
         if self._filtered is None or self._last_time is None or self.cutoff <= 0.0:
             filtered = acceleration
         else:
@@ -54,6 +60,19 @@ class HeadrestController:
             elif not self._above:
                 self._on_since = None
         self.history.append((time, acceleration, filtered, self.command(time)))
+
+    def _rewind(self, time: float) -> None:
+        while self.history and self.history[-1][0] >= time:
+            self.history.pop()
+        if self.history:
+            self._last_time, _, self._filtered, _ = self.history[-1]
+            self._above = self._filtered > self.threshold
+        else:
+            self._last_time, self._filtered, self._above = None, None, False
+        if self.trigger_time is not None and self.trigger_time >= time:
+            self.trigger_time = None
+        if self._on_since is not None and self._on_since >= time:
+            self._on_since = None
 
     def command(self, time: float) -> float:
         """Actuator force [N] commanded at ``time`` [s]."""

@@ -331,3 +331,10 @@ def test_startup_does_not_import_the_pipeline(tmp_path: Path) -> None:
     proc = _run(sys.executable, "-c", code, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "[]"
+
+
+def test_malformed_list_in_set_is_an_input_error(invoke) -> None:
+    result = invoke("run", REAR_33, "--set", "output.kinematics_times=[0, 0.1")
+    assert result.exit_code == 2
+    assert "output.kinematics_times" in error_line(result)
+    assert "Traceback" not in result.output

@@ -58,3 +58,15 @@ def test_reproduce_bad_targets_file(invoke, tmp_path):
     assert result.exit_code == 2
     assert result.stderr.startswith("Error: ") and "bad.yaml" in result.stderr
     assert "Traceback" not in result.output
+
+
+def test_reproduce_solver_failure_exits_3(invoke, tmp_path):
+    scen = _scenarios(tmp_path)
+    # explicit RK4 at 5 ms blows up at once (as in the run tests)
+    (scen / "short_rear.yaml").write_text(
+        f"extends: {BASE}\ncollision:\n  duration: 0.3 s\nsolver:\n  method: rk44\n  step: 5 ms\n"
+    )
+    result = invoke("reproduce", "--targets", _targets(tmp_path, 18), "--scenarios", scen)
+    assert result.exit_code == 3
+    last = result.stderr.strip().splitlines()[-1]  # after the "running ..." progress lines
+    assert last.startswith("Error: ") and "blew up" in last

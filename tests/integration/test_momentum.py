@@ -15,9 +15,11 @@ from crashcases import momentum_x, total_mass
 
 pytestmark = pytest.mark.slow
 
-# 1 %: the brief's bound. Measured: ~5e-5 % (rear) and ~1e-4 % (frontal): the residual comes
-# from the Newton tolerances (1e-4 relative, 1e-2 N absolute) acting on ~1e5 N bumper forces.
-MOMENTUM_TOLERANCE = 0.01
+# The brief asks for 1 %; the model does far better, so the test holds it to 2e-5: Newton
+# stops with residual forces up to its absolute tolerance (1e-2 N per coordinate, 20
+# coordinates) in every step, at most 0.2 N over the 1 s run, i.e. 0.2 N s against the
+# striker's 1.4e4 N s (1.4e-5). Measured: 5.4e-7 (rear) and 4.9e-7 (frontal).
+MOMENTUM_TOLERANCE = 2e-5
 BRAKES_OFF = ("vehicle_1.brake.enabled=false", "vehicle_2.brake.enabled=false")
 
 
@@ -45,7 +47,7 @@ def test_momentum_not_conserved_with_brakes(crash):
     p = momentum_x(run)
     deviation = np.max(np.abs(p - p[0])) / abs(p[0])
     # 0.8 g over the remaining ~0.7 s removes far more than 1 % (measured: ~100 %, stopped)
-    assert deviation > 10 * MOMENTUM_TOLERANCE
+    assert deviation > 0.1  # braking takes most of it (measured ~100 %)
     t = run.time
     # before the first brake application it is still conserved
     first_brake = min(
