@@ -17,8 +17,9 @@ from __future__ import annotations
 import math
 import sys
 import warnings
+from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, NoReturn
 
 import typer
 
@@ -61,6 +62,35 @@ def _one_line(text: str) -> str:
 def _error(message: str) -> None:
     """One ``Error: ...`` line on stderr (plain text: no rich markup, no wrapping)."""
     typer.echo(f"Error: {_one_line(message)}", err=True)
+
+
+def _fail(
+    exc: BaseException,
+    debug: bool,
+    *,
+    scenario: str | None = None,
+    solver_suffix: Callable[[SolverError], str] | None = None,
+    interrupted: str = "interrupted",
+) -> NoReturn:
+    """One ``Error:`` line for ``exc`` and the exit code of its kind (``--debug`` re-raises)."""
+    if debug:
+        raise exc
+    if isinstance(exc, KeyboardInterrupt):
+        _error(interrupted)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    if isinstance(exc, SolverError):
+        _error(f"{exc}{solver_suffix(exc) if solver_suffix else ''}")
+        raise typer.Exit(EXIT_SOLVER) from None
+    if isinstance(exc, ModelError) and scenario is not None:
+        # a model error names the field but not the file it came from: add the scenario
+        _error(f"{scenario}: {exc}")
+        raise typer.Exit(EXIT_INPUT) from None
+    if isinstance(exc, CrashlabError):
+        _error(str(exc))
+        raise typer.Exit(EXIT_INPUT) from None
+    _error(f"internal error: {type(exc).__name__}: {exc}")
+    typer.echo(REPORT_HINT, err=True)
+    raise typer.Exit(EXIT_INTERNAL) from None
 
 
 def _fmt(value: float, unit: str, digits: int = 1) -> str:
@@ -214,40 +244,24 @@ def run(
 
             result, _files = _run_with_status(pipeline, scenario, out, overrides or [], quiet)
             out_dir = pipeline.default_output_dir(result.scenario, out)
-    except SolverError as exc:
-        if debug:
-            raise
-        partial = getattr(exc, "partial", None)
-        if partial is not None and getattr(partial, "scenario", None) is not None:
+    except (Exception, KeyboardInterrupt) as exc:
+
+        def partial_results(error: SolverError) -> str:
+            partial = getattr(error, "partial", None)
+            if partial is None or getattr(partial, "scenario", None) is None:
+                return " (no results were written)"
             from crashlab import pipeline
 
             folder = pipeline.default_output_dir(partial.scenario, out)
-            _error(f"{exc} (partial results were written to {folder})")
-        else:
-            _error(f"{exc} (no results were written)")
-        raise typer.Exit(EXIT_SOLVER) from None
-    except ModelError as exc:
-        if debug:
-            raise
-        # A model error names the field but not the file it came from: add the scenario.
-        _error(f"{scenario}: {exc}")
-        raise typer.Exit(EXIT_INPUT) from None
-    except CrashlabError as exc:
-        if debug:
-            raise
-        _error(str(exc))
-        raise typer.Exit(EXIT_INPUT) from None
-    except KeyboardInterrupt:
-        if debug:
-            raise
-        _error("interrupted; no results were written")
-        raise typer.Exit(EXIT_INTERRUPTED) from None
-    except Exception as exc:
-        if debug:
-            raise
-        _error(f"internal error: {type(exc).__name__}: {exc}")
-        typer.echo(REPORT_HINT, err=True)
-        raise typer.Exit(EXIT_INTERNAL) from None
+            return f" (partial results were written to {folder})"
+
+        _fail(
+            exc,
+            debug,
+            scenario=scenario,
+            solver_suffix=partial_results,
+            interrupted="interrupted; no results were written",
+        )
     if quiet:
         return
     _flush_warnings(caught)
@@ -294,22 +308,8 @@ def reproduce(
         table = reproduction.markdown_table(outcomes)
         if markdown is not None:
             atomic_write_text(markdown, table + "\n")
-    except CrashlabError as exc:
-        if debug:
-            raise
-        _error(str(exc))
-        raise typer.Exit(EXIT_SOLVER if isinstance(exc, SolverError) else EXIT_INPUT) from None
-    except KeyboardInterrupt:
-        if debug:
-            raise
-        _error("interrupted")
-        raise typer.Exit(EXIT_INTERRUPTED) from None
-    except Exception as exc:
-        if debug:
-            raise
-        _error(f"internal error: {type(exc).__name__}: {exc}")
-        typer.echo(REPORT_HINT, err=True)
-        raise typer.Exit(EXIT_INTERNAL) from None
+    except (Exception, KeyboardInterrupt) as exc:
+        _fail(exc, debug)
     typer.echo(table)
 
 
