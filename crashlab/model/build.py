@@ -28,6 +28,7 @@ from crashlab.model.geometry import (
     Plane,
     VehicleGeometry,
     cabin_geometry,
+    rotate,
     vehicle_geometry,
 )
 from crashlab.model.headrest import HeadrestController
@@ -53,12 +54,10 @@ def _inertia(izz: float) -> np.ndarray:
 
 @dataclass
 class Link:
-    """One link of a kinematic tree, in its parent's joint frame at design position."""
+    """One link of a kinematic tree; ``Tree.add`` sets its parent and offset."""
 
     name: str
     joint: exu.JointType
-    parent: int
-    offset: np.ndarray  # joint position in the parent joint frame [m] (x, z)
     mass: float = 0.0
     com: np.ndarray = field(default_factory=lambda: np.zeros(2))  # in this joint's frame [m]
     inertia: float = 0.0  # about the COM [kg m^2]
@@ -66,6 +65,8 @@ class Link:
     stiffness: float = 0.0  # joint spring [N/m or N m/rad]
     damping: float = 0.0  # joint damper [N s/m or N m s/rad]
     spring_zero: float = 0.0  # joint coordinate at which the spring is relaxed
+    parent: int = -1  # index of the parent link, -1 for the tree's base
+    offset: np.ndarray = field(default_factory=lambda: np.zeros(2))  # from the parent's joint
 
 
 @dataclass
@@ -88,8 +89,18 @@ class Tree:
         return self.index[link.name]
 
     def local(self, link: str, point: np.ndarray) -> np.ndarray:
-        """Model-frame design point -> coordinates in the link's joint frame (no rotations)."""
-        return point - self.origin[link]
+        """Model-frame design point -> coordinates in the link's joint frame [m]."""
+        return rotate(point - self.origin[link], -self.links[self.index[link]].rotation)
+
+    def to_model(self, link: str, local: np.ndarray) -> np.ndarray:
+        """A vector in the link's joint frame -> the model frame at design [m]."""
+        return rotate(local, self.links[self.index[link]].rotation)
+
+    def joint_offset(self, i: int) -> np.ndarray:
+        """Link ``i``'s joint position in its parent's joint frame [m], as Exudyn wants it."""
+        link = self.links[i]
+        parent_rotation = self.links[link.parent].rotation if link.parent >= 0 else 0.0
+        return rotate(link.offset, -parent_rotation)
 
 
 @dataclass
@@ -153,10 +164,10 @@ def _vehicle_tree(
     """
     mirror = np.array([heading, 1.0])
     tree = Tree(name, base=np.array([cg[0], 0.0]))
-    tree.add(Link(f"{name}_x", exu.JointType.PrismaticX, -1, np.zeros(2)), None, tree.base)
-    tree.add(Link(f"{name}_z", exu.JointType.PrismaticY, -1, np.zeros(2)), f"{name}_x", cg)
+    tree.add(Link(f"{name}_x", exu.JointType.PrismaticX), None, tree.base)
+    tree.add(Link(f"{name}_z", exu.JointType.PrismaticY), f"{name}_x", cg)
     mass, com, izz = _combine(body_parts)
-    body = Link(f"{name}_body", exu.JointType.RevoluteZ, -1, np.zeros(2), mass, com * mirror, izz)
+    body = Link(f"{name}_body", exu.JointType.RevoluteZ, mass=mass, com=com * mirror, inertia=izz)
     tree.add(body, f"{name}_z", cg)
 
     wheel_mass = 2.0 * p("wheels.mass")  # planar axle: both wheels of the axle
@@ -181,8 +192,6 @@ def _vehicle_tree(
             Link(
                 f"{name}_{axle}_wheel",
                 exu.JointType.PrismaticY,
-                -1,
-                np.zeros(2),
                 mass=wheel_mass,
                 inertia=wheel_mass * geometry.wheel_radius**2 / 2,
                 rotation=rotation,
@@ -217,8 +226,6 @@ def _seat_links(tree: Tree, p: Callable[[str], float], c: CabinGeometry, active:
         Link(
             "backrest",
             exu.JointType.RevoluteZ,
-            -1,
-            np.zeros(2),
             mass=mass,
             com=com,
             inertia=inertia,
@@ -234,8 +241,6 @@ def _seat_links(tree: Tree, p: Callable[[str], float], c: CabinGeometry, active:
             Link(
                 "headrest",
                 exu.JointType.PrismaticX,
-                -1,
-                np.zeros(2),
                 mass=p("interior.headrest_mass"),
                 inertia=HEADREST_INERTIA,
                 stiffness=p("headrest.guide_stiffness"),
@@ -254,14 +259,12 @@ def _occupant_tree(p: Callable[[str], float], c: CabinGeometry) -> Tree:
     with the vehicle (Exudyn evaluates the whole tree per marker).
     """
     tree = Tree("occupant", base=np.array([c.hpoint[0], 0.0]))
-    tree.add(Link("pelvis_x", exu.JointType.PrismaticX, -1, np.zeros(2)), None, tree.base)
-    tree.add(Link("pelvis_z", exu.JointType.PrismaticY, -1, np.zeros(2)), "pelvis_x", c.hpoint)
+    tree.add(Link("pelvis_x", exu.JointType.PrismaticX), None, tree.base)
+    tree.add(Link("pelvis_z", exu.JointType.PrismaticY), "pelvis_x", c.hpoint)
     tree.add(
         Link(
             "lower_body",
             exu.JointType.RevoluteZ,
-            -1,
-            np.zeros(2),
             mass=p("occupant.lower_body_mass"),
             inertia=p("occupant.lower_body_inertia"),
         ),
@@ -272,8 +275,6 @@ def _occupant_tree(p: Callable[[str], float], c: CabinGeometry) -> Tree:
         Link(
             "upper_body",
             exu.JointType.RevoluteZ,
-            -1,
-            np.zeros(2),
             mass=p("occupant.upper_body_mass"),
             com=c.torso_com - c.lumbar,
             inertia=p("occupant.upper_body_inertia"),
@@ -305,8 +306,6 @@ def _occupant_tree(p: Callable[[str], float], c: CabinGeometry) -> Tree:
             Link(
                 name,
                 exu.JointType.RevoluteZ,
-                -1,
-                np.zeros(2),
                 mass=mass,
                 com=com,
                 inertia=inertia,
@@ -335,14 +334,7 @@ def _add_tree(mbs: exu.MainSystem, tree: Tree, gravity: float) -> tuple[int, int
     for link in links:
         c, s = math.cos(link.rotation), math.sin(link.rotation)
         transformations.append(np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]))
-    # offsets are given in the parent's (unrotated) frame; rotate them into the parent joint
-    # frame where the parent itself has a constant rotation
-    offsets = []
-    for link in links:
-        offset = np.array(_v3(link.offset))
-        if link.parent >= 0 and links[link.parent].rotation != 0.0:
-            offset = transformations[link.parent].T @ offset
-        offsets.append(offset.tolist())
+    offsets = [_v3(tree.joint_offset(i)) for i in range(n)]
     obj = mbs.AddObject(
         eii.ObjectKinematicTree(
             name=tree.name,
@@ -375,11 +367,7 @@ class _Markers:
 
     def on(self, tree: str, link: str, point: np.ndarray) -> int:
         t = self.trees[tree]
-        rotation = t.links[t.index[link]].rotation
         local = t.local(link, point)
-        if rotation:
-            c, s = math.cos(rotation), math.sin(rotation)
-            local = np.array([c * local[0] + s * local[1], -s * local[0] + c * local[1]])
         return self.mbs.AddMarker(
             eii.MarkerKinematicTreeRigid(
                 objectNumber=self.objects[tree],

@@ -17,9 +17,12 @@ Param = Callable[[str], float]
 NECK_JOINTS = 5  # T1, three intervertebral joints, occipital condyle: four vertebrae between
 
 
-def unit(angle: float) -> np.ndarray:
-    """Unit vector at ``angle`` [rad] from the x axis, in the x-z plane."""
-    return np.array([np.cos(angle), np.sin(angle)])
+def rotate(vector: np.ndarray, angle: float) -> np.ndarray:
+    """``vector`` (x, z) turned by ``angle`` [rad], counter-clockwise from x toward z."""
+    if not angle:
+        return np.asarray(vector, dtype=float)
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([c * vector[0] - s * vector[1], s * vector[0] + c * vector[1]])
 
 
 @dataclass(frozen=True)

@@ -45,12 +45,8 @@ def tree_frames(tree: Tree, q: np.ndarray, q_t: np.ndarray | None = None) -> Tre
         else:
             o_parent, a_parent = origin[link.parent], angle[link.parent]
             v_parent, w_parent = velocity[link.parent], omega[link.parent]
-        # the joint's offset is fixed in the parent's (rotated) joint frame
-        offset = link.offset
-        rotation_parent = tree.links[link.parent].rotation if link.parent >= 0 else 0.0
-        if rotation_parent:
-            offset = _rot(np.array(-rotation_parent)) @ offset
-        r = np.einsum("tij,j->ti", _rot(a_parent), offset)  # a_parent includes its rotation
+        # the joint's offset is fixed in the parent's joint frame (a_parent includes its rotation)
+        r = np.einsum("tij,j->ti", _rot(a_parent), tree.joint_offset(i))
         o = o_parent + r
         v = v_parent + w_parent[:, None] * np.stack([-r[:, 1], r[:, 0]], -1)
         a = a_parent + link.rotation
@@ -85,9 +81,6 @@ def point_position(
     """Model-frame position [T, 2] of a point fixed to ``link``, given at its design position."""
     i = tree.index[link]
     local = tree.local(link, design_point)
-    rotation = tree.links[i].rotation
-    if rotation:
-        local = _rot(np.array(-rotation)) @ local
     return frames.origin[i] + np.einsum("tij,j->ti", _rot(frames.angle[i]), local)
 
 
@@ -107,7 +100,7 @@ def kinetic_energy(tree: Tree, frames: TreeFrames) -> np.ndarray:
     for i, link in enumerate(tree.links):
         if link.mass == 0.0 and link.inertia == 0.0:
             continue
-        com_design = tree.origin[link.name] + _unrotate(link.com, link.rotation)
+        com_design = tree.origin[link.name] + tree.to_model(link.name, link.com)
         v = point_velocity(tree, frames, link.name, com_design)
         energy += 0.5 * link.mass * np.sum(v**2, axis=1)
         energy += 0.5 * link.inertia * frames.angular_velocity[i] ** 2
@@ -120,7 +113,7 @@ def potential_energy(tree: Tree, frames: TreeFrames, gravity: float) -> np.ndarr
     for link in tree.links:
         if link.mass == 0.0:
             continue
-        com_design = tree.origin[link.name] + _unrotate(link.com, link.rotation)
+        com_design = tree.origin[link.name] + tree.to_model(link.name, link.com)
         z = point_position(tree, frames, link.name, com_design)[:, 1]
         energy += link.mass * gravity * z
     return energy
@@ -133,10 +126,3 @@ def joint_spring_energy(tree: Tree, q: np.ndarray) -> np.ndarray:
         if link.stiffness:
             energy += 0.5 * link.stiffness * (q[:, i] - link.spring_zero) ** 2
     return energy
-
-
-def _unrotate(local: np.ndarray, rotation: float) -> np.ndarray:
-    """Link-frame vector -> model-frame vector at design (for rotated joint frames)."""
-    if not rotation:
-        return local
-    return _rot(np.array(rotation)) @ local

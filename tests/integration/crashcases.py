@@ -62,9 +62,7 @@ def solve_case(
 
 def com_design(tree, link) -> np.ndarray:
     """Model-frame design position [m] of a link's centre of mass."""
-    c, s = np.cos(link.rotation), np.sin(link.rotation)
-    com = np.array([c * link.com[0] - s * link.com[1], s * link.com[0] + c * link.com[1]])
-    return tree.origin[link.name] + com
+    return tree.origin[link.name] + tree.to_model(link.name, link.com)
 
 
 def momentum_x(run: Run) -> np.ndarray:
