@@ -102,7 +102,7 @@ def solver_histories(model: CrashModel, raw: RawSolution) -> tuple[pd.DataFrame,
     add("vehicle_2_acceleration_x", v2.q_tt[:, i2["vehicle_2_x"]], "m/s^2")
     add("vehicle_1_pitch_deg", np.degrees(pitch_1), "deg")
 
-    sensor = raw.sensors["sensor"][:steps, 1:3]
+    sensor = raw.sensors["headrest_sensor"][:steps, 1:3]
     add("sensor_acceleration_x", to_frame(sensor, pitch_1)[:, 0], "m/s^2")
     history = raw.controller_history
     if len(history):
@@ -138,7 +138,7 @@ def solver_histories(model: CrashModel, raw: RawSolution) -> tuple[pd.DataFrame,
     add("head_torso_displacement_x", relative[:, 0] - relative0[0], "m")
     add("head_torso_displacement_z", relative[:, 1] - relative0[1], "m")
 
-    for name in model.contacts:
+    for name in model.connectors:
         if name.startswith("road_"):
             continue
         force = raw.sensors[name][:steps, 1]
@@ -339,10 +339,9 @@ def summarise(histories: pd.DataFrame, trigger_time: float | None) -> dict[str, 
         "s",
         "active headrest trigger time (NaN: not triggered)",
     )
-    for key, text in (("head_torso_rotation_deg", "head-torso relative rotation"),):
-        value, when = peak(t, histories[key].to_numpy())
-        put("head_torso_rotation_peak", value, "deg", f"largest |{text}| (+ extension)")
-        put("head_torso_rotation_peak_time", when, "s", f"time of the {text} peak")
+    value, when = peak(t, histories["head_torso_rotation_deg"].to_numpy())
+    put("head_torso_rotation_peak", value, "deg", "largest |head-torso rotation| (+ extension)")
+    put("head_torso_rotation_peak_time", when, "s", "time of the head-torso rotation peak")
     value, when = peak(t, histories["head_torso_displacement_x"].to_numpy())
     put(
         "head_torso_displacement_x_peak",

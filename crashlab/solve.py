@@ -164,7 +164,7 @@ def solve(model: CrashModel) -> RawSolution:
     settings, solver_type = impact_settings(sc)
     mbs = model.mbs
     controller = model.controller
-    sensor = model.sensors["sensor"]
+    sensor = model.sensors["headrest_sensor"]
     v1 = model.tree_nodes["vehicle_1"]
     pitch_index = model.trees["vehicle_1"].index["vehicle_1_body"]
 

@@ -115,7 +115,7 @@ class CrashModel:
     trees: dict[str, Tree]
     tree_objects: dict[str, int]
     tree_nodes: dict[str, int]
-    contacts: dict[str, int]  # name -> connector object
+    connectors: dict[str, int]  # name -> connector object: contacts, belts, road
     sensors: dict[str, int]
     controller: HeadrestController
     striker_direction: float  # +1 striker heads +x (rear impact), -1 heads -x (frontal)
@@ -488,7 +488,7 @@ def build_model(scenario) -> CrashModel:
     for name, tree in trees.items():
         objects[name], nodes[name] = _add_tree(mbs, tree, g)
     markers = _Markers(mbs, trees, objects)
-    contacts: dict[str, int] = {}
+    connectors: dict[str, int] = {}
     laws: dict[str, ConnectorLaw] = {}
 
     # ---- forces: one-sided contacts (Eq. 14) ----------------------------------------------
@@ -531,7 +531,7 @@ def build_model(scenario) -> CrashModel:
         laws[name] = ConnectorLaw(
             "contact", k, FAR_DISTANCE + radius, width, kind, bounded=extent is not None
         )
-        contacts[name] = mbs.AddObject(
+        connectors[name] = mbs.AddObject(
             eii.ObjectConnectorSpringDamper(
                 name=name,
                 markerNumbers=[far_marker, point_marker],
@@ -631,7 +631,7 @@ def build_model(scenario) -> CrashModel:
             # a belt resists forward motion only: a one-sided 'contact' with the far anchor
             kwargs["springForceUserFunction"] = _contact_user_function(k, d, 0.0, "none")
         laws[f"seatbelt_{belt}"] = ConnectorLaw("belt", k, FAR_DISTANCE, one_sided=tension_only)
-        contacts[f"seatbelt_{belt}"] = mbs.AddObject(
+        connectors[f"seatbelt_{belt}"] = mbs.AddObject(
             eii.ObjectConnectorSpringDamper(
                 name=f"seatbelt_{belt}",
                 markerNumbers=[
@@ -662,7 +662,7 @@ def build_model(scenario) -> CrashModel:
             wheel = markers.on(name, link, centre)
             user = _road_user_function(radius, k_road, c_road, brake, brake_start, friction)
             laws[f"road_{name}_{axle}"] = ConnectorLaw("road", k_road, radius)
-            contacts[f"road_{name}_{axle}"] = mbs.AddObject(
+            connectors[f"road_{name}_{axle}"] = mbs.AddObject(
                 eii.ObjectConnectorCartesianSpringDamper(
                     name=f"road_{name}_{axle}",
                     markerNumbers=[ground, wheel],
@@ -687,7 +687,7 @@ def build_model(scenario) -> CrashModel:
         enabled=active,
     )
     sensor_point = struck_cg + np.array([p("headrest.sensor_x"), p("headrest.sensor_z")])
-    sensors["sensor"] = mbs.AddSensor(
+    sensors["headrest_sensor"] = mbs.AddSensor(
         eii.SensorKinematicTree(
             objectNumber=objects[v1],
             linkNumber=tree_1.index["vehicle_1_body"],
@@ -725,7 +725,7 @@ def build_model(scenario) -> CrashModel:
                     writeToFile=False,
                 )
             )
-    for name, item in contacts.items():
+    for name, item in connectors.items():
         # spring-dampers: scalar tension (ForceLocal); road connectors: force vector
         variable = (
             exu.OutputVariableType.Force
@@ -771,7 +771,7 @@ def build_model(scenario) -> CrashModel:
         trees,
         objects,
         nodes,
-        contacts,
+        connectors,
         sensors,
         controller,
         striker_direction,

@@ -66,7 +66,7 @@ def _occupant_connectors(run):
     mbs = run.model.mbs
     occupant = int(run.model.tree_objects["occupant"])
     out = []
-    for name, obj in run.model.contacts.items():
+    for name, obj in run.model.connectors.items():
         if name.startswith("road_"):
             continue
         owners = [
