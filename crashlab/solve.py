@@ -16,6 +16,7 @@ import numpy as np
 
 from crashlab.errors import SolverError
 from crashlab.model.build import SETTLE_HOLD_STIFFNESS, CrashModel
+from crashlab.model.geometry import rotate
 
 SOLVERS = {
     "generalized_alpha": exu.DynamicSolverType.GeneralizedAlpha,
@@ -174,7 +175,7 @@ def solve(model: CrashModel) -> RawSolution:
         t_sample = t - mbs.sys["dynamicSolver"].it.currentStepSize
         a = mbs.GetSensorValues(sensor)
         pitch = mbs.GetNodeOutput(v1, exu.OutputVariableType.Coordinates)[pitch_index]
-        longitudinal = a[0] * math.cos(pitch) + a[1] * math.sin(pitch)
+        longitudinal = float(rotate(a[:2], -pitch)[0])  # into the vehicle frame
         if not math.isfinite(longitudinal):
             return False  # stops the solver; reported as a blow-up below
         controller.update(t_sample, longitudinal)
