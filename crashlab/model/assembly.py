@@ -1,0 +1,584 @@
+"""The shared state of a model being built: the Exudyn system, its trees and registries.
+
+Parts (``crashlab.model.parts``) add their bodies, joints, forces and sensors here, and only
+here. Two phases, in the order of the parts list:
+
+1. **Bodies.** Parts add kinematic trees and links (``add_tree``, ``Tree.add``), rigid payload
+   on links (``attach``), and name the surfaces and points others may act on
+   (``add_surface``, ``add_site``: MJCF's geoms and sites). Nothing is in Exudyn yet.
+2. **Forces.** The first marker a part asks for puts every tree into the Exudyn system
+   (Exudyn's ``ObjectKinematicTree`` takes its links at once); from then on a part that adds a
+   link is refused. Parts add connectors (``add_contact``, ``add_connector``), loads and
+   sensors; each connector registers the law that gives its stored energy.
+
+``finish`` adds the recorded coordinates and connector sensors, assembles the system and
+returns the frozen :class:`CrashModel` (Drake's ``Finalize``): after it nothing is added.
+
+Exudyn's camelCase API stays in this module and in the parts.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+import numpy as np
+
+from crashlab.errors import ModelError
+from crashlab.model.contact import contact_force
+from crashlab.model.geometry import CabinGeometry, Plane, VehicleGeometry, rotate
+from crashlab.model.headrest import HeadrestController
+from crashlab.model.pulse import Pulse
+
+# Far point behind each contact surface: the spring-damper length between it and the contact
+# point is the gap to second order in sliding (error s^2 / 2L: 0.1 m slide -> 0.1 mm).
+FAR_DISTANCE = 50.0
+# Penalty that holds the vehicles' x while the occupant settles [N/m].
+SETTLE_HOLD_STIFFNESS = 1.0e8
+
+Payload = tuple[float, np.ndarray, float]  # mass [kg], COM in the link frame [m], I_zz [kg m^2]
+
+
+def v3(xz: np.ndarray | list[float]) -> list[float]:
+    """A planar (x, z) point as Exudyn's 3D vector (Exudyn's y is up)."""
+    return [float(xz[0]), float(xz[1]), 0.0]
+
+
+def _inertia(izz: float) -> np.ndarray:
+    # planar model: only I_zz (pitch) matters; the others are kept positive and harmless
+    return np.diag([izz, izz, izz])
+
+
+def combine(parts: list[Payload]) -> Payload:
+    """Mass [kg], COM [m] and I_zz about it [kg m^2] of rigidly joined parts."""
+    mass = sum(m for m, _, _ in parts)
+    com = sum(m * c for m, c, _ in parts) / mass
+    izz = sum(i + m * float(np.sum((c - com) ** 2)) for m, c, i in parts)
+    return mass, com, izz
+
+
+@dataclass
+class Link:
+    """One link of a kinematic tree; ``Tree.add`` sets its parent and offset.
+
+    A link with ``payload`` (rigidly joined masses, see ``Assembly.attach``) gets its mass,
+    COM and inertia from them when the tree goes into the system.
+    """
+
+    name: str
+    joint: exu.JointType
+    mass: float = 0.0
+    com: np.ndarray = field(default_factory=lambda: np.zeros(2))  # in this joint's frame [m]
+    inertia: float = 0.0  # about the COM [kg m^2]
+    rotation: float = 0.0  # constant joint-frame rotation from the parent [rad]
+    stiffness: float = 0.0  # joint spring [N/m or N m/rad]
+    damping: float = 0.0  # joint damper [N s/m or N m s/rad]
+    spring_zero: float = 0.0  # joint coordinate at which the spring is relaxed
+    parent: int = -1  # index of the parent link, -1 for the tree's base
+    offset: np.ndarray = field(default_factory=lambda: np.zeros(2))  # from the parent's joint
+    payload: list[Payload] | None = None
+
+
+@dataclass
+class Tree:
+    """A kinematic tree being assembled; ``origin`` maps link names to design points."""
+
+    name: str
+    base: np.ndarray
+    links: list[Link] = field(default_factory=list)
+    origin: dict[str, np.ndarray] = field(default_factory=dict)  # joint point, model frame
+    index: dict[str, int] = field(default_factory=dict)
+    heading: float = 1.0  # a vehicle's: +1 faces +x, -1 faces -x (its geometry is mirrored)
+    closed: bool = False  # in the Exudyn system: no more links
+
+    def add(self, link: Link, parent: str | None, origin: np.ndarray) -> int:
+        if self.closed:
+            raise ModelError(
+                f"link {link.name!r} added to tree {self.name!r} after it went into the "
+                "system: parts that add bodies come before parts that add forces"
+            )
+        link.parent = -1 if parent is None else self.index[parent]
+        parent_origin = self.base if parent is None else self.origin[parent]
+        link.offset = origin - parent_origin
+        self.index[link.name] = len(self.links)
+        self.origin[link.name] = origin
+        self.links.append(link)
+        return self.index[link.name]
+
+    def local(self, link: str, point: np.ndarray) -> np.ndarray:
+        """Model-frame design point -> coordinates in the link's joint frame [m]."""
+        return rotate(point - self.origin[link], -self.links[self.index[link]].rotation)
+
+    def to_model(self, link: str, local: np.ndarray) -> np.ndarray:
+        """A vector in the link's joint frame -> the model frame at design [m]."""
+        return rotate(local, self.links[self.index[link]].rotation)
+
+    def joint_offset(self, i: int) -> np.ndarray:
+        """Link ``i``'s joint position in its parent's joint frame [m], as Exudyn wants it."""
+        link = self.links[i]
+        parent_rotation = self.links[link.parent].rotation if link.parent >= 0 else 0.0
+        return rotate(link.offset, -parent_rotation)
+
+
+@dataclass(frozen=True)
+class Surface:
+    """A named contact surface: a plane (model frame at design) on a tree's link.
+
+    ``extent`` bounds it along its tangent (the normal turned +90 deg), measured from the
+    foot of the point that touches it [m]; None is an unbounded plane.
+    """
+
+    tree: str
+    link: str
+    plane: Plane
+    extent: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True)
+class Site:
+    """A named point on a tree's link (model frame at design) with a contact radius [m]."""
+
+    tree: str
+    link: str
+    point: np.ndarray
+    radius: float = 0.0
+
+
+@dataclass(frozen=True)
+class HeadLoad:
+    """A contact that pushes on the head, as the signals need it for the upper-neck loads.
+
+    The force acts at ``point`` (design position on the head link, model frame) along the
+    line from ``far`` (design position on ``surface_link`` of ``surface_tree``) to it.
+    """
+
+    name: str
+    surface_tree: str
+    surface_link: str
+    far: np.ndarray
+    point: np.ndarray
+
+
+@dataclass(frozen=True)
+class ConnectorLaw:
+    """What a connector's recorded length means, for energy bookkeeping.
+
+    kind: 'contact' (gap = length - reference), 'belt' (stretch = reference - length, far
+    anchor ahead) or 'road' (penetration = reference - vertical displacement).
+    """
+
+    kind: str
+    stiffness: float
+    reference: float
+    width: float = 0.0
+    smoothing: str = "none"
+    one_sided: bool = True
+    bounded: bool = False  # a surface of finite extent: stores energy only while it pushes
+    bump: tuple[float, float, float] = (0.0, 0.0, 1.0)  # road: (height, start x, length) [m]
+
+
+@dataclass(frozen=True)
+class CrashModel:
+    """An assembled, finished model: the Exudyn system and the handles solver and signals need.
+
+    ``params`` holds each part's typed parameters by part name; ``outputs`` the signals each
+    part declares (part name -> signal names), which ``crashlab.signals`` gathers.
+    """
+
+    system: exu.SystemContainer
+    mbs: exu.MainSystem
+    scenario: object
+    cabin: CabinGeometry
+    vehicle: VehicleGeometry
+    trees: dict[str, Tree]
+    tree_objects: dict[str, int]
+    tree_nodes: dict[str, int]
+    connectors: dict[str, int]  # name -> connector object: contacts, belts, road
+    sensors: dict[str, int]
+    controller: HeadrestController
+    striker_direction: float  # +1 striker heads +x (rear impact), -1 heads -x (frontal)
+    settle_hold: list[tuple[str, int]]  # (tree, coordinate) held during settling
+    initial_velocity: dict[str, float]  # tree -> x velocity [m/s]
+    p: Callable[[str], Any]
+    laws: dict[str, ConnectorLaw] = field(default_factory=dict)
+    sled_pulse: Pulse | None = None  # collision.type sled: vehicle 1's prescribed pulse
+    head_loads: list[HeadLoad] = field(default_factory=list)  # external forces on the head
+    params: dict[str, Any] = field(default_factory=dict)
+    outputs: dict[str, tuple[str, ...]] = field(default_factory=dict)
+
+
+def contact_user_function(stiffness: float, damping: float, width: float, kind: str):
+    """Exudyn spring-damper force of an Eq. 14 contact (the connector's length is the gap)."""
+
+    def spring_force(mbs, t, item, deltaL, deltaL_t, k, d, f):  # noqa: N803 (Exudyn's names)
+        # deltaL is the gap; the connector force is tension-positive, a contact pushes
+        return -contact_force(-deltaL, -deltaL_t, stiffness, damping, width, kind)
+
+    return spring_force
+
+
+def _bounded_contact_user_function(
+    stiffness: float,
+    damping: float,
+    width: float,
+    kind: str,
+    markers: tuple[int, int, int],
+    extent: tuple[float, float],
+):
+    """Eq. 14 on a surface patch: only while the point's slide along the surface, measured
+    from its design foot (the tangent is the normal turned +90 deg), lies within ``extent``
+    [m]. An infinite plane would catch the chin behind the chest in extension."""
+    far_marker, point_marker, foot_marker = markers
+    low, high = extent
+    position = exu.OutputVariableType.Position
+
+    def spring_force(mbs, t, item, deltaL, deltaL_t, k, d, f):  # noqa: N803 (Exudyn's names)
+        if deltaL >= 0.0:  # not touching: skip the marker look-ups
+            return 0.0
+        far = mbs.GetMarkerOutput(far_marker, position)
+        point = mbs.GetMarkerOutput(point_marker, position)
+        foot = mbs.GetMarkerOutput(foot_marker, position)
+        nx, ny = point[0] - far[0], point[1] - far[1]
+        norm = math.hypot(nx, ny)
+        if not norm > 0.0:  # a blown-up state (NaN): the solver reports it
+            return 0.0
+        slide = ((point[0] - foot[0]) * -ny + (point[1] - foot[1]) * nx) / norm
+        if not low <= slide <= high:
+            return 0.0
+        return -contact_force(-deltaL, -deltaL_t, stiffness, damping, width, kind)
+
+    return spring_force
+
+
+class Assembly:
+    """A model being built from parts; the only state parts share (see the module doc).
+
+    ``cabin`` is the seat and occupant design geometry in the model frame, ``vehicle_cabin``
+    the same in vehicle 1's frame (origin at its CG), ``struck_cg`` vehicle 1's CG in the model
+    frame [m].
+    """
+
+    def __init__(
+        self,
+        scenario: Any,
+        vehicle: VehicleGeometry,
+        vehicle_cabin: CabinGeometry,
+        cabin: CabinGeometry,
+        struck_cg: np.ndarray,
+        gravity: float,
+    ):
+        self.scenario = scenario
+        self.vehicle, self.vehicle_cabin, self.cabin = vehicle, vehicle_cabin, cabin
+        self.struck_cg = struck_cg
+        self.gravity = gravity
+        self.system = exu.SystemContainer()
+        self._mbs = self.system.AddSystem()
+        self.trees: dict[str, Tree] = {}
+        self.tree_objects: dict[str, int] = {}
+        self.tree_nodes: dict[str, int] = {}
+        self.surfaces: dict[str, Surface] = {}
+        self.sites: dict[str, Site] = {}
+        self.connectors: dict[str, int] = {}
+        self.laws: dict[str, ConnectorLaw] = {}
+        self.head_loads: list[HeadLoad] = []
+        self.sensors: dict[str, int] = {}
+        self.params: dict[str, Any] = {}
+        self.outputs: dict[str, tuple[str, ...]] = {}
+        self.settle_hold: list[tuple[str, int]] = []
+        self.initial_velocity: dict[str, float] = {}
+        self.controller: HeadrestController | None = None
+        self.striker_direction = 1.0
+        self.sled_pulse: Pulse | None = None
+        self._ground: int | None = None
+        self._finished = False
+
+    @property
+    def mbs(self) -> exu.MainSystem:
+        """The Exudyn system, for items no registry holds (constraints, loads); asking for it
+        ends the bodies phase (every tree goes into the system)."""
+        self._close_bodies()
+        return self._mbs
+
+    # ---- bodies ---------------------------------------------------------------------------
+    def add_tree(self, tree: Tree) -> Tree:
+        """Register a kinematic tree (its links may still be added until forces start)."""
+        self._check_open()
+        if self._ground is not None:
+            raise ModelError(f"tree {tree.name!r} added after forces: bodies come first")
+        if tree.name in self.trees:
+            raise ModelError(f"two parts add a tree named {tree.name!r}")
+        self.trees[tree.name] = tree
+        return tree
+
+    def attach(self, tree: str, link: str, mass: float, com: np.ndarray, inertia: float) -> None:
+        """Join a rigid mass [kg] with its COM [m, link frame] and I_zz [kg m^2] to a link."""
+        target = self.trees[tree].links[self.trees[tree].index[link]]
+        if target.payload is None or self.trees[tree].closed:
+            raise ModelError(f"{tree}.{link} takes no attached masses (or is already built)")
+        target.payload.append((mass, com, inertia))
+
+    def link_mass(self, tree: str, link: str) -> float:
+        """Mass [kg] of a link including what is attached to it so far."""
+        target = self.trees[tree].links[self.trees[tree].index[link]]
+        return combine(target.payload)[0] if target.payload else target.mass
+
+    def add_surface(self, name: str, surface: Surface) -> None:
+        self._unique(name, self.surfaces, "surface")
+        self.surfaces[name] = surface
+
+    def add_site(self, name: str, site: Site) -> None:
+        self._unique(name, self.sites, "site")
+        self.sites[name] = site
+
+    # ---- forces ---------------------------------------------------------------------------
+    def marker(self, tree: str, link: str, point: np.ndarray) -> int:
+        """Rigid marker at ``point`` (model frame at design) on ``link`` of ``tree``."""
+        self._close_bodies()
+        t = self.trees[tree]
+        return self.mbs.AddMarker(
+            eii.MarkerKinematicTreeRigid(
+                objectNumber=self.tree_objects[tree],
+                linkNumber=t.index[link],
+                localPosition=v3(t.local(link, point)),
+            )
+        )
+
+    def fixed_marker(self, point: np.ndarray) -> int:
+        """Marker on the ground at ``point`` (model frame) [m]."""
+        self._close_bodies()
+        return self.mbs.AddMarker(
+            eii.MarkerBodyPosition(bodyNumber=self._ground, localPosition=v3(point))
+        )
+
+    def coordinate_marker(self, tree: str, link: str) -> int:
+        """Marker on the joint coordinate of ``link`` of ``tree``."""
+        self._close_bodies()
+        return self.mbs.AddMarker(
+            eii.MarkerNodeCoordinate(
+                nodeNumber=self.tree_nodes[tree], coordinate=self.trees[tree].index[link]
+            )
+        )
+
+    def add_connector(self, name: str, item: Any, law: ConnectorLaw | None = None) -> int:
+        """Add an Exudyn connector (an item interface object) whose force is recorded; with
+        ``law`` its stored energy enters the energy balance."""
+        self._close_bodies()
+        self._unique(name, self.connectors, "connector")
+        number = self.mbs.AddObject(item)
+        self.connectors[name] = number
+        if law is not None:
+            self.laws[name] = law
+        return number
+
+    def add_contact(
+        self,
+        name: str,
+        surface: Surface,
+        site: Site,
+        stiffness: float,
+        damping: float,
+        smoothing_width: float,
+        smoothing: str,
+    ) -> int:
+        """Eq. 14 contact of ``site`` (a point or a sphere) with ``surface``; pushes only.
+
+        A contact on the occupant's head is registered as a head load (upper-neck loads).
+        """
+        plane, point, radius = surface.plane, site.point, site.radius
+        # the far point sits behind the contact point's foot on the surface, so the
+        # spring length is the gap exactly at design and to second order in sliding
+        gap = float(np.dot(point - plane.point, plane.normal)) - radius
+        if gap < -1e-9:
+            raise ModelError(
+                f"impossible geometry: {name.removeprefix('contact_')} starts "
+                f"{-1000 * gap:.1f} mm inside its contact surface (check interior.* and "
+                "occupant.* dimensions)"
+            )
+        foot = point - (gap + radius) * plane.normal
+        far = foot - FAR_DISTANCE * plane.normal
+        k, c, width, kind = stiffness, damping, smoothing_width, smoothing
+        far_marker = self.marker(surface.tree, surface.link, far)
+        point_marker = self.marker(site.tree, site.link, point)
+        if surface.extent is None:
+            user = contact_user_function(k, c, width, kind)
+        else:
+            foot_marker = self.marker(surface.tree, surface.link, foot)
+            user = _bounded_contact_user_function(
+                k, c, width, kind, (far_marker, point_marker, foot_marker), surface.extent
+            )
+        law = ConnectorLaw(
+            "contact", k, FAR_DISTANCE + radius, width, kind, bounded=surface.extent is not None
+        )
+        if (site.tree, site.link) == ("occupant", "head"):
+            self.head_loads.append(HeadLoad(name, surface.tree, surface.link, far, point))
+        return self.add_connector(
+            name,
+            eii.ObjectConnectorSpringDamper(
+                name=name,
+                markerNumbers=[far_marker, point_marker],
+                referenceLength=FAR_DISTANCE + radius,
+                stiffness=k,
+                damping=c,
+                springForceUserFunction=user,
+                visualization=eii.VSpringDamper(show=False),
+            ),
+            law,
+        )
+
+    def add_acceleration_sensor(self, name: str, tree: str, link: str, point: np.ndarray) -> int:
+        """Sensor of the model-frame acceleration [m/s^2] of ``point`` (design position) on
+        ``link``: kinematic, without gravity; stored every step."""
+        self._close_bodies()
+        t = self.trees[tree]
+        return self.add_sensor(
+            name,
+            eii.SensorKinematicTree(
+                objectNumber=self.tree_objects[tree],
+                linkNumber=t.index[link],
+                localPosition=v3(t.local(link, point)),
+                outputVariableType=exu.OutputVariableType.Acceleration,
+                storeInternal=True,
+                writeToFile=False,
+            ),
+        )
+
+    def add_sensor(self, name: str, item: Any) -> int:
+        """Add an Exudyn sensor (item interface object) recorded under ``name``."""
+        self._unique(name, self.sensors, "sensor")
+        self.sensors[name] = self.mbs.AddSensor(item)
+        return self.sensors[name]
+
+    def declare_outputs(self, part: str, *signals: str) -> None:
+        """The signals (time-history columns) part ``part`` produces."""
+        self.outputs[part] = self.outputs.get(part, ()) + signals
+
+    # ---- finish ---------------------------------------------------------------------------
+    def finish(self) -> CrashModel:
+        """Record every tree's coordinates and every connector, assemble, freeze."""
+        self._check_open()
+        mbs = self.mbs
+        if self.controller is None:
+            raise ModelError("no headrest controller: the actuator part is missing")
+        sensors = {}
+        for name in self.trees:
+            for suffix, variable in (
+                ("q", exu.OutputVariableType.Coordinates),
+                ("q_t", exu.OutputVariableType.Coordinates_t),
+                ("q_tt", exu.OutputVariableType.Coordinates_tt),
+            ):
+                sensors[f"{name}_{suffix}"] = eii.SensorNode(
+                    nodeNumber=self.tree_nodes[name],
+                    outputVariableType=variable,
+                    storeInternal=True,
+                    writeToFile=False,
+                )
+        for name, item in self.connectors.items():
+            road = self.laws.get(name) is not None and self.laws[name].kind == "road"
+            # spring-dampers: scalar tension (ForceLocal); road connectors: force vector
+            force = exu.OutputVariableType.Force if road else exu.OutputVariableType.ForceLocal
+            # connector length (or displacement vector): for energy bookkeeping
+            length = (
+                exu.OutputVariableType.Displacement if road else exu.OutputVariableType.Distance
+            )
+            for key, variable in ((name, force), (f"{name}_length", length)):
+                sensors[key] = eii.SensorObject(
+                    objectNumber=item,
+                    outputVariableType=variable,
+                    storeInternal=True,
+                    writeToFile=False,
+                )
+        for key, item in sensors.items():
+            self.add_sensor(key, item)
+        mbs.Assemble()
+        self._finished = True
+        scenario = self.scenario
+        return CrashModel(
+            system=self.system,
+            mbs=mbs,
+            scenario=scenario,
+            cabin=self.cabin,
+            vehicle=self.vehicle,
+            trees=self.trees,
+            tree_objects=self.tree_objects,
+            tree_nodes=self.tree_nodes,
+            connectors=self.connectors,
+            sensors=self.sensors,
+            controller=self.controller,
+            striker_direction=self.striker_direction,
+            settle_hold=self.settle_hold,
+            initial_velocity=self.initial_velocity,
+            p=lambda path: scenario[path],
+            laws=self.laws,
+            sled_pulse=self.sled_pulse,
+            head_loads=self.head_loads,
+            params=self.params,
+            outputs=self.outputs,
+        )
+
+    # ---- internals ------------------------------------------------------------------------
+    def _check_open(self) -> None:
+        if self._finished:
+            raise ModelError("the model is finished: no part can be added after finish()")
+
+    @staticmethod
+    def _unique(name: str, registry: dict, what: str) -> None:
+        if name in registry:
+            raise ModelError(f"two parts add a {what} named {name!r}")
+
+    def _close_bodies(self) -> None:
+        """Put every tree into the Exudyn system (once), then the ground."""
+        self._check_open()
+        if self._ground is not None:
+            return
+        for name, tree in self.trees.items():
+            for link in tree.links:
+                if link.payload is not None:
+                    link.mass, link.com, link.inertia = combine(link.payload)
+            tree.closed = True
+            self.tree_objects[name], self.tree_nodes[name] = _add_tree(
+                self._mbs, tree, self.gravity
+            )
+        self._ground = self._mbs.AddObject(eii.ObjectGround())
+
+
+def _add_tree(mbs: exu.MainSystem, tree: Tree, gravity: float) -> tuple[int, int]:
+    links = tree.links
+    n = len(links)
+    node = mbs.AddNode(
+        eii.NodeGenericODE2(
+            numberOfODE2Coordinates=n,
+            referenceCoordinates=[0.0] * n,
+            initialCoordinates=[0.0] * n,
+            initialCoordinates_t=[0.0] * n,
+        )
+    )
+    transformations = []
+    for link in links:
+        c, s = math.cos(link.rotation), math.sin(link.rotation)
+        transformations.append(np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]))
+    offsets = [v3(tree.joint_offset(i)) for i in range(n)]
+    obj = mbs.AddObject(
+        eii.ObjectKinematicTree(
+            name=tree.name,
+            nodeNumber=node,
+            gravity=[0.0, -gravity, 0.0],
+            baseOffset=v3(tree.base),
+            jointTypes=[link.joint for link in links],
+            linkParents=[link.parent for link in links],
+            jointTransformations=exu.Matrix3DList(transformations),
+            jointOffsets=exu.Vector3DList(offsets),
+            linkInertiasCOM=exu.Matrix3DList([_inertia(link.inertia) for link in links]),
+            linkCOMs=exu.Vector3DList([v3(link.com) for link in links]),
+            linkMasses=[link.mass for link in links],
+            jointPControlVector=[link.stiffness for link in links],
+            jointDControlVector=[link.damping for link in links],
+            jointPositionOffsetVector=[link.spring_zero for link in links],
+            jointVelocityOffsetVector=[0.0] * n,
+            visualization=eii.VObjectKinematicTree(show=False),
+        )
+    )
+    return obj, node

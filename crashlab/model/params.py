@@ -1,0 +1,47 @@
+"""Typed, frozen parameters of the model's parts, made from a scenario once.
+
+A part's parameters are a frozen dataclass whose fields name the scenario field they come from
+(``scenario_field("interior.backrest_stiffness")``). Sources and units stay in the scenario
+and its schema; a part reads ``seat.stiffness`` (SI), not a string path. One scenario field is
+one attribute of one parameter class (``tests/unit/test_model_parts.py`` checks it), so a tool
+or a reader can follow a field from the scenario into the part that uses it.
+
+A path may hold ``{name}`` placeholders for a part that appears once per vehicle
+(``"{vehicle}.mass"``), filled from the part's ``names`` in the parts list.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from typing import Any, TypeVar
+
+P = TypeVar("P")
+
+
+def scenario_field(path: str) -> Any:
+    """A dataclass field taken from the scenario's SI value at ``path``."""
+    return dataclasses.field(metadata={"path": path})
+
+
+def from_scenario(cls: type[P], scenario: Any, names: Mapping[str, str] | None = None) -> P:
+    """An instance of the parameter class ``cls`` with every field read from ``scenario``;
+    a field without a path (``vehicle``) takes the value of the same name in ``names``."""
+    names = names or {}
+    values = {
+        f.name: scenario[f.metadata["path"].format(**names)]
+        if "path" in f.metadata
+        else names[f.name]
+        for f in dataclasses.fields(cls)  # type: ignore[arg-type]
+    }
+    return cls(**values)
+
+
+def field_paths(cls: type, names: Mapping[str, str] | None = None) -> dict[str, str]:
+    """Attribute name -> scenario path of every scenario field of ``cls``."""
+    names = names or {}
+    return {
+        f.name: f.metadata["path"].format(**names)
+        for f in dataclasses.fields(cls)
+        if "path" in f.metadata
+    }

@@ -1,0 +1,37 @@
+"""Seat back: Table 3 upper seat mass on a revolute joint with the Table 5 torsion spring."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import exudyn as exu
+
+from crashlab.model.assembly import Assembly, Link, Surface
+from crashlab.model.params import scenario_field
+
+
+@dataclass(frozen=True)
+class Params:
+    mass: float = scenario_field("interior.upper_seat_mass")  # [kg]
+    length: float = scenario_field("interior.backrest_length")  # pivot to top [m]
+    inertia: float = scenario_field("interior.backrest_inertia")  # about its COM [kg m^2]
+    stiffness: float = scenario_field("interior.backrest_stiffness")  # recline [N m/rad]
+    damping: float = scenario_field("interior.backrest_damping")  # [N m s/rad]
+
+
+def add(asm: Assembly, params: Params) -> None:
+    c = asm.cabin
+    pivot = c.backrest_pivot
+    own = (params.mass, 0.5 * params.length * c.backrest_axis, params.inertia)  # from the pivot
+    backrest = Link(
+        "backrest",
+        exu.JointType.RevoluteZ,
+        stiffness=params.stiffness,
+        damping=params.damping,
+        payload=[own],
+    )
+    asm.trees["vehicle_1"].add(backrest, "vehicle_1_body", pivot)
+    asm.add_surface("backrest_face", Surface("vehicle_1", "backrest", c.backrest_face))
+    asm.declare_outputs(
+        "backrest", "backrest_pivot_x", "backrest_pivot_z", "backrest_top_x", "backrest_top_z"
+    )

@@ -1,0 +1,78 @@
+"""Occupant-interior contacts of Table 7 (Eq. 14): pairs of a named surface and a named point.
+
+Like MJCF's ``<contact><pair>``: the seat, headrest, dashboard, airbag and occupant parts name
+their surfaces and points; this part pairs them, in this order. A pair whose surface no part
+added (the airbag when it is off) is left out. The upper body and the pelvis touch the
+backrest and the cushion at two points each.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from crashlab.model.assembly import Assembly
+from crashlab.model.params import scenario_field
+
+# name (contact_<name>), Table 7 pair (Params attribute prefix), surface, point
+PAIRS: tuple[tuple[str, str, str, str], ...] = (
+    ("head_headrest", "head_headrest", "headrest_face", "head"),
+    ("head_upper_seat", "head_upper_seat", "backrest_face", "head"),
+    ("head_dashboard", "head_dashboard", "dashboard_face", "head"),
+    ("head_upper_body", "head_upper_body", "chest", "chin"),
+    ("upper_body_dashboard", "upper_body_dashboard", "dashboard_face", "chest_front"),
+    ("lower_body_lower_seat_rear", "lower_body_lower_seat", "cushion", "pelvis_rear"),
+    ("lower_body_lower_seat_front", "lower_body_lower_seat", "cushion", "pelvis_front"),
+    ("lower_body_backrest", "lower_body_backrest", "backrest_face", "pelvis_back"),
+    ("upper_body_backrest_lower", "upper_body_backrest", "backrest_face", "torso_back_lower"),
+    ("upper_body_backrest_upper", "upper_body_backrest", "backrest_face", "torso_back_upper"),
+    ("head_airbag", "head_airbag", "airbag_face", "head"),
+)
+OPTIONAL_SURFACES = ("airbag_face",)
+
+
+@dataclass(frozen=True)
+class Params:
+    """Table 7 stiffness [N/m] and damping [N s/m] of each pair, one smoothing for all."""
+
+    head_headrest_stiffness: float = scenario_field("contacts.head_headrest.stiffness")
+    head_headrest_damping: float = scenario_field("contacts.head_headrest.damping")
+    head_upper_seat_stiffness: float = scenario_field("contacts.head_upper_seat.stiffness")
+    head_upper_seat_damping: float = scenario_field("contacts.head_upper_seat.damping")
+    head_airbag_stiffness: float = scenario_field("contacts.head_airbag.stiffness")
+    head_airbag_damping: float = scenario_field("contacts.head_airbag.damping")
+    head_upper_body_stiffness: float = scenario_field("contacts.head_upper_body.stiffness")
+    head_upper_body_damping: float = scenario_field("contacts.head_upper_body.damping")
+    head_dashboard_stiffness: float = scenario_field("contacts.head_dashboard.stiffness")
+    head_dashboard_damping: float = scenario_field("contacts.head_dashboard.damping")
+    upper_body_dashboard_stiffness: float = scenario_field(
+        "contacts.upper_body_dashboard.stiffness"
+    )
+    upper_body_dashboard_damping: float = scenario_field("contacts.upper_body_dashboard.damping")
+    lower_body_lower_seat_stiffness: float = scenario_field(
+        "contacts.lower_body_lower_seat.stiffness"
+    )
+    lower_body_lower_seat_damping: float = scenario_field("contacts.lower_body_lower_seat.damping")
+    upper_body_backrest_stiffness: float = scenario_field("contacts.upper_body_backrest.stiffness")
+    upper_body_backrest_damping: float = scenario_field("contacts.upper_body_backrest.damping")
+    lower_body_backrest_stiffness: float = scenario_field("contacts.lower_body_backrest.stiffness")
+    lower_body_backrest_damping: float = scenario_field("contacts.lower_body_backrest.damping")
+    smoothing: str = scenario_field("contacts.smoothing")  # none | linear | smoothstep
+    smoothing_width: float = scenario_field("contacts.smoothing_width")  # [m]
+
+
+def add(asm: Assembly, params: Params) -> None:
+    names = []
+    for name, pair, surface, point in PAIRS:
+        if surface in OPTIONAL_SURFACES and surface not in asm.surfaces:
+            continue
+        asm.add_contact(
+            f"contact_{name}",
+            asm.surfaces[surface],
+            asm.sites[point],
+            getattr(params, f"{pair}_stiffness"),
+            getattr(params, f"{pair}_damping"),
+            params.smoothing_width,
+            params.smoothing,
+        )
+        names.append(f"contact_{name}")
+    asm.declare_outputs("cabin_contacts", *names)

@@ -1,0 +1,131 @@
+"""The occupant (Tables 3-6): lower body free in the plane (Table 6: 6-DOF joint to the seat),
+upper body, four vertebrae and head on revolute joints with the Table 5 springs.
+
+A tree of its own, rooted at the ground: its markers cost less than on one big tree with the
+vehicle (Exudyn evaluates the whole tree per marker). It names the points and the chest
+surface that the contacts, belts and sensors act on.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import exudyn as exu
+import numpy as np
+
+from crashlab.model.assembly import Assembly, Link, Site, Surface, Tree
+from crashlab.model.geometry import NECK_JOINTS
+from crashlab.model.params import scenario_field
+
+NAME = "occupant"
+# Chin-chest contact patch along the torso axis, from the chin's design foot [m]: 0.30 m down
+# the sternum, 20 mm up (the chin rises above the sternum in extension and must not touch).
+CHEST_EXTENT = (-0.30, 0.02)
+
+
+@dataclass(frozen=True)
+class Params:
+    lower_body_mass: float = scenario_field("occupant.lower_body_mass")  # [kg]
+    upper_body_mass: float = scenario_field("occupant.upper_body_mass")  # [kg]
+    vertebra_mass: float = scenario_field("occupant.vertebra_mass")  # [kg]
+    head_mass: float = scenario_field("occupant.head_mass")  # [kg]
+    lower_body_inertia: float = scenario_field("occupant.lower_body_inertia")  # [kg m^2]
+    upper_body_inertia: float = scenario_field("occupant.upper_body_inertia")  # [kg m^2]
+    vertebra_inertia: float = scenario_field("occupant.vertebra_inertia")  # [kg m^2]
+    head_inertia: float = scenario_field("occupant.head_inertia")  # [kg m^2]
+    lumbar_stiffness: float = scenario_field("occupant.lumbar_stiffness")  # [N m/rad]
+    lumbar_damping: float = scenario_field("occupant.lumbar_damping")  # [N m s/rad]
+    neck_stiffness: float = scenario_field("occupant.neck_stiffness")  # [N m/rad]
+    neck_damping: float = scenario_field("occupant.neck_damping")  # [N m s/rad]
+    neck_spring_applies_to: str = scenario_field("occupant.neck_spring_applies_to")
+
+
+def add(asm: Assembly, params: Params) -> None:
+    c = asm.cabin
+    tree = asm.add_tree(Tree(NAME, base=np.array([c.hpoint[0], 0.0])))
+    tree.add(Link("pelvis_x", exu.JointType.PrismaticX), None, tree.base)
+    tree.add(Link("pelvis_z", exu.JointType.PrismaticY), "pelvis_x", c.hpoint)
+    tree.add(
+        Link(
+            "lower_body",
+            exu.JointType.RevoluteZ,
+            mass=params.lower_body_mass,
+            inertia=params.lower_body_inertia,
+        ),
+        "pelvis_z",
+        c.hpoint,
+    )
+    tree.add(
+        Link(
+            "upper_body",
+            exu.JointType.RevoluteZ,
+            mass=params.upper_body_mass,
+            com=c.torso_com - c.lumbar,
+            inertia=params.upper_body_inertia,
+            stiffness=params.lumbar_stiffness,
+            damping=params.lumbar_damping,
+        ),
+        "lower_body",
+        c.lumbar,
+    )
+    # Table 5's head-neck spring at every neck joint, or as the whole neck's stiffness: then
+    # each of the joints in series carries NECK_JOINTS times it
+    per_joint = NECK_JOINTS if params.neck_spring_applies_to == "whole_neck" else 1
+    parent = "upper_body"
+    for k in range(NECK_JOINTS):
+        is_head = k == NECK_JOINTS - 1
+        joint = c.neck_joints[k]
+        if is_head:
+            mass, com, inertia = params.head_mass, c.head_com - joint, params.head_inertia
+        else:
+            mass = params.vertebra_mass
+            com = 0.5 * (c.neck_joints[k + 1] - joint)
+            inertia = params.vertebra_inertia
+        name = "head" if is_head else f"vertebra_{k + 1}"
+        tree.add(
+            Link(
+                name,
+                exu.JointType.RevoluteZ,
+                mass=mass,
+                com=com,
+                inertia=inertia,
+                stiffness=per_joint * params.neck_stiffness,
+                damping=per_joint * params.neck_damping,
+            ),
+            parent,
+            joint,
+        )
+        parent = name
+    # the occupant rides in vehicle 1 (its part comes first)
+    asm.initial_velocity[NAME] = asm.initial_velocity["vehicle_1"]
+    sites = {
+        "head": Site(NAME, "head", c.head_com, c.head_radius),
+        "chin": Site(NAME, "head", c.chin),
+        "t1": Site(NAME, "upper_body", c.t1),
+        "chest_front": Site(NAME, "upper_body", c.chest_front),
+        "pelvis_rear": Site(NAME, "lower_body", c.pelvis_points[0]),
+        "pelvis_front": Site(NAME, "lower_body", c.pelvis_points[1]),
+        "pelvis_back": Site(NAME, "lower_body", c.pelvis_back),
+        "lap": Site(NAME, "lower_body", c.lap_point),
+        "torso_back_lower": Site(NAME, "upper_body", c.torso_back_points[0]),
+        "torso_back_upper": Site(NAME, "upper_body", c.torso_back_points[1]),
+    }
+    for name, site in sites.items():
+        asm.add_site(name, site)
+    # the chest is a patch, not a plane: from the chin's design height down the sternum
+    asm.add_surface("chest", Surface(NAME, "upper_body", c.torso_front, CHEST_EXTENT))
+    asm.declare_outputs(
+        "occupant",
+        "head_acceleration_x",
+        "head_acceleration_z",
+        "head_acceleration_resultant",
+        "head_torso_rotation_deg",
+        "head_torso_displacement_x",
+        "head_torso_displacement_z",
+        "t1_acceleration_x",
+        "t1_acceleration_z",
+        "head_velocity_x_relative",
+        "upper_neck_shear_x",
+        "upper_neck_tension_z",
+        "upper_neck_moment_y",
+    )
