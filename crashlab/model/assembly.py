@@ -300,7 +300,8 @@ class Assembly:
     def mbs(self) -> exu.MainSystem:
         """The Exudyn system, for items no registry holds (constraints, loads); asking for it
         ends the bodies phase (every tree goes into the system)."""
-        self._close_bodies()
+        if self._ground is None or self._finished:
+            self._close_bodies()
         return self._mbs
 
     # ---- bodies ---------------------------------------------------------------------------
@@ -337,9 +338,9 @@ class Assembly:
     # ---- forces ---------------------------------------------------------------------------
     def marker(self, tree: str, link: str, point: np.ndarray) -> int:
         """Rigid marker at ``point`` (model frame at design) on ``link`` of ``tree``."""
-        self._close_bodies()
+        mbs = self.mbs
         t = self.trees[tree]
-        return self.mbs.AddMarker(
+        return mbs.AddMarker(
             eii.MarkerKinematicTreeRigid(
                 objectNumber=self.tree_objects[tree],
                 linkNumber=t.index[link],
@@ -349,14 +350,13 @@ class Assembly:
 
     def fixed_marker(self, point: np.ndarray) -> int:
         """Marker on the ground at ``point`` (model frame) [m]."""
-        self._close_bodies()
-        return self.mbs.AddMarker(
+        mbs = self.mbs  # creates the ground with the trees
+        return mbs.AddMarker(
             eii.MarkerBodyPosition(bodyNumber=self._ground, localPosition=v3(point))
         )
 
     def coordinate_marker(self, tree: str, link: str) -> int:
         """Marker on the joint coordinate of ``link`` of ``tree``."""
-        self._close_bodies()
         return self.mbs.AddMarker(
             eii.MarkerNodeCoordinate(
                 nodeNumber=self.tree_nodes[tree], coordinate=self.trees[tree].index[link]
@@ -366,7 +366,6 @@ class Assembly:
     def add_connector(self, name: str, item: Any, law: ConnectorLaw | None = None) -> int:
         """Add an Exudyn connector (an item interface object) whose force is recorded; with
         ``law`` its stored energy enters the energy balance."""
-        self._close_bodies()
         self._unique(name, self.connectors, "connector")
         number = self.mbs.AddObject(item)
         self.connectors[name] = number
@@ -432,7 +431,7 @@ class Assembly:
     def add_acceleration_sensor(self, name: str, tree: str, link: str, point: np.ndarray) -> int:
         """Sensor of the model-frame acceleration [m/s^2] of ``point`` (design position) on
         ``link``: kinematic, without gravity; stored every step."""
-        self._close_bodies()
+        self.mbs  # noqa: B018 (the trees must be in the system first)
         t = self.trees[tree]
         return self.add_sensor(
             name,

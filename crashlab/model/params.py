@@ -13,6 +13,7 @@ A path may hold ``{name}`` placeholders for a part that appears once per vehicle
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Mapping
 from typing import Any, TypeVar
 
@@ -29,12 +30,16 @@ def from_scenario(cls: type[P], scenario: Any, names: Mapping[str, str] | None =
     a field without a path (``vehicle``) takes the value of the same name in ``names``."""
     names = names or {}
     values = {
-        f.name: scenario[f.metadata["path"].format(**names)]
-        if "path" in f.metadata
-        else names[f.name]
-        for f in dataclasses.fields(cls)  # type: ignore[arg-type]
+        attribute: names[attribute] if path is None else scenario[path.format(**names)]
+        for attribute, path in _fields(cls)
     }
     return cls(**values)
+
+
+@functools.cache
+def _fields(cls: type) -> tuple[tuple[str, str | None], ...]:
+    # dataclasses.fields costs more than the scenario look-ups: once per class
+    return tuple((f.name, f.metadata.get("path")) for f in dataclasses.fields(cls))
 
 
 def field_paths(cls: type, names: Mapping[str, str] | None = None) -> dict[str, str]:
