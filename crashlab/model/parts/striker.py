@@ -23,7 +23,7 @@ class Params:
     mass: float = scenario_field("vehicle_2.mass")  # [kg]
     pitch_radius: float = scenario_field("vehicle_geometry.pitch_radius_of_gyration")  # [m]
     collision_type: str = scenario_field("collision.type")  # rear | frontal
-    speed: float = scenario_field("collision.striker_speed")  # [m/s]
+    striker_speed: float = scenario_field("collision.striker_speed")  # [m/s]
     struck_speed: float = scenario_field("collision.struck_speed")  # [m/s]
     contact_time: float = scenario_field("collision.contact_time")  # first contact [s]
 
@@ -32,7 +32,7 @@ def add(asm: Assembly, params: Params) -> None:
     vehicle = asm.vehicle
     direction = 1.0 if params.collision_type == "rear" else -1.0
     # vehicle 1 moves forward (+x); the striker comes from behind (rear) or ahead (frontal)
-    closing_speed = params.speed - direction * params.struck_speed
+    closing_speed = params.striker_speed - direction * params.struck_speed
     gap = max(closing_speed, 0.0) * params.contact_time
     if params.collision_type == "rear":
         striker_front_x = vehicle.rear_bumper[0] - gap
@@ -43,5 +43,5 @@ def add(asm: Assembly, params: Params) -> None:
     add_body(tree, cg, params.mass, params.pitch_radius)
     asm.striker_direction = direction
     asm.settle_hold.append((NAME, tree.index[f"{NAME}_x"]))
-    asm.initial_velocity[NAME] = direction * params.speed
+    asm.initial_velocity[NAME] = direction * params.striker_speed
     asm.declare_outputs("striker", "vehicle_2_velocity_x", "vehicle_2_acceleration_x")

@@ -21,7 +21,7 @@ NAME = "vehicle_1"
 class Params:
     mass: float = scenario_field("vehicle_1.mass")  # [kg]
     pitch_radius: float = scenario_field("vehicle_geometry.pitch_radius_of_gyration")  # [m]
-    speed: float = scenario_field("collision.struck_speed")  # initial x velocity [m/s]
+    struck_speed: float = scenario_field("collision.struck_speed")  # initial x velocity [m/s]
 
 
 def add(asm: Assembly, params: Params) -> None:
@@ -29,7 +29,7 @@ def add(asm: Assembly, params: Params) -> None:
     tree = asm.add_tree(Tree(NAME, base=np.array([cg[0], 0.0]), heading=1.0))
     add_body(tree, cg, params.mass, params.pitch_radius)
     asm.settle_hold.append((NAME, tree.index[f"{NAME}_x"]))
-    asm.initial_velocity[NAME] = params.speed
+    asm.initial_velocity[NAME] = params.struck_speed
     asm.declare_outputs(
         "struck_vehicle", "vehicle_1_velocity_x", "vehicle_1_acceleration_x", "vehicle_1_pitch_deg"
     )

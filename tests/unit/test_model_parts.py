@@ -1,0 +1,101 @@
+"""The model's parts and their assembly (crashlab/model/build.py, assembly.py, params.py)."""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from crashlab.errors import ModelError
+from crashlab.model.assembly import Link
+from crashlab.model.build import PARTS, build_model
+from crashlab.model.params import field_paths
+from crashlab.scenario import load_scenario
+from crashlab.scenario.schema import FIELDS
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+# Read outside the model: by the solver, the signals and criteria, the export.
+NOT_MODEL = ("solver.", "settle.", "output.", "criteria.", "collision.duration")
+# The design posture (crashlab.model.geometry) reads these for the whole cabin at once.
+GEOMETRY = ("vehicle_geometry.", "interior.", "occupant.")
+
+
+def _attribute_of_each_field() -> dict[str, set[str]]:
+    owners: dict[str, set[str]] = defaultdict(set)
+    from crashlab.model.build import World
+
+    for path, attribute in ((p, a) for a, p in field_paths(World).items()):
+        owners[path].add(f"World.{attribute}")
+    for parts in PARTS.values():
+        for part in parts:
+            for attribute, path in field_paths(part.module.Params, part.names).items():
+                owners[path].add(f"{part.module.__name__.rsplit('.', 1)[1]}.{attribute}")
+    return owners
+
+
+def test_every_model_field_is_one_part_attribute():
+    owners = _attribute_of_each_field()
+    model_fields = [p for p in FIELDS if not p.startswith(NOT_MODEL)]
+    unread = [p for p in model_fields if p not in owners and not p.startswith(GEOMETRY)]
+    assert not unread, f"scenario fields no part reads: {unread}"
+    unknown = [p for p in owners if p not in FIELDS]
+    assert not unknown, f"parts read fields the schema lacks: {unknown}"
+    # a field may be read by several parts (both vehicles' pitch radius) but under one name
+    names = {p: {o.split(".", 1)[1] for o in v} for p, v in owners.items()}
+    split = {p: n for p, n in names.items() if len(n) > 1}
+    assert not split, f"fields under several attribute names: {split}"
+
+
+@pytest.mark.parametrize("collision", ["rear", "frontal", "sled"])
+def test_each_part_once_and_bodies_before_forces(collision):
+    names = [part.name for part in PARTS[collision]]
+    assert len(names) == len(set(names))
+    assert names.index("occupant") < names.index("cabin_contacts")
+
+
+def test_the_model_is_the_parts_list():
+    model = build_model(load_scenario(SCENARIOS / "rear_33kmh.yaml"))
+    assert list(model.params) == [part.name for part in PARTS["rear"]]
+    assert model.params["backrest"].stiffness == model.p("interior.backrest_stiffness")
+    # trees in the order of their parts: that is the order of the solver's coordinates
+    assert list(model.trees) == ["vehicle_1", "occupant", "vehicle_2"]
+    outputs = [s for signals in model.outputs.values() for s in signals]
+    assert len(outputs) == len(set(outputs)), "two parts claim one signal"
+    assert "contact_head_headrest" in model.outputs["cabin_contacts"]
+
+
+def test_no_link_after_forces_and_nothing_after_finish():
+    """Drake's Finalize: the topology is fixed once forces are added, and after finish."""
+    from crashlab.model import build
+
+    scenario = load_scenario(SCENARIOS / "rear_33kmh.yaml")
+    real = build.Assembly.finish
+    seen = {}
+
+    def keep(asm):
+        seen["asm"] = asm
+        return real(asm)
+
+    build.Assembly.finish = keep
+    try:
+        build_model(scenario)
+    finally:
+        build.Assembly.finish = real
+    asm = seen["asm"]
+    import exudyn as exu
+
+    with pytest.raises(ModelError, match="finished"):
+        asm.marker("occupant", "head", np.zeros(2))
+    tree = asm.trees["occupant"]
+    with pytest.raises(ModelError, match="after it went into the system"):
+        tree.add(Link("extra", exu.JointType.RevoluteZ), "head", np.zeros(2))
+
+
+def test_sled_needs_the_trapezoidal_rule():
+    scenario = load_scenario(
+        SCENARIOS / "sled_euroncap_medium_16kmh.yaml", ["solver.method=generalized_alpha"]
+    )
+    with pytest.raises(ModelError, match="trapezoidal"):
+        build_model(scenario)
