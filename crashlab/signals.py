@@ -226,9 +226,7 @@ def upper_neck_loads(
     gravity = np.array([0.0, -p("environment.gravity")])
     # the occupant is one chain rooted at the ground: the head's angle is the sum of the
     # revolute coordinates, and so is its angular acceleration
-    revolute = [
-        i for i, link in enumerate(occ_tree.links) if link.joint == exu.JointType.RevoluteZ
-    ]
+    revolute = [i for i, link in enumerate(occ_tree.links) if link.joint == exu.JointType.RevoluteZ]
     angular_acceleration = occ.q_tt[:, revolute].sum(axis=1)
     head_angle = frames.angle[occ_tree.index["head"]]
     centre = point_position(occ_tree, frames, "head", cabin.head_com)

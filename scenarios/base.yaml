@@ -153,6 +153,14 @@ contacts:
   smoothing: smoothstep
   smoothing_width: {value: 5 mm, source: "assumed: short transition that removes the damping jump at touch-down"}
 
+thigh_cushion:
+  # Not in the paper (its occupant has no legs): the underside of the thigh on the seat
+  # cushion, one point on the lower body ahead of the H-point. Off, as in the paper's model.
+  enabled: {value: false, source: "documented choice: opt-in; the paper's model has no thigh contact (README, model decisions)"}
+  forward: {value: 250 mm, source: "documented choice: under the thigh, 50 mm behind the cushion's front edge (0.30 m ahead of the H-point in crashlab's seat); a 50th-percentile thigh (hip to knee about 0.43 m, 0.245 of 1.75 m stature, Winter 2009 Table 4.1) lies on the cushion to its edge"}
+  stiffness: {value: 10000 N/m, source: "documented choice: the cushion's Table 7 lower body-lower seat stiffness (the same foam)"}
+  damping: {value: 1000 N*s/m, source: "documented choice: the cushion's Table 7 lower body-lower seat damping"}
+
 headrest:
   mode: passive                   # passive (fixed to the backrest) | active (Section 3.4)
   sensor_x: {value: -2.40 m, source: "assumed: near the rear bumper (Section 5), 0.25 m inside it"}

@@ -48,6 +48,7 @@ from crashlab.model.parts import (
     striker,
     struck_vehicle,
     suspension,
+    thigh_cushion,
     vehicle_contact,
 )
 from crashlab.model.parts.occupant import CHEST_EXTENT  # noqa: F401
@@ -80,7 +81,10 @@ BODIES = (
     Part("occupant", occupant),
 )
 STRIKER = (Part("striker", striker), Part("suspension_vehicle_2", suspension, V2))
-RESTRAINTS = (Part("cabin_contacts", cabin_contacts),)
+RESTRAINTS = (
+    Part("cabin_contacts", cabin_contacts),
+    Part("thigh_cushion", thigh_cushion),
+)
 INSTRUMENTS = (
     Part("belt", belt),
     Part("road_vehicle_1", road, V1),

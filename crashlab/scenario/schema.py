@@ -205,6 +205,13 @@ SCHEMA: dict[str, Any] = {
         "smoothing": enum("none", "linear", "smoothstep"),
         "smoothing_width": nonneg("m"),
     },
+    "thigh_cushion": {
+        # opt-in part crashlab adds (not in the paper): the thigh on the seat cushion
+        "enabled": BOOL,
+        "forward": pos("m"),
+        "stiffness": pos("N/m"),
+        "damping": nonneg("N*s/m"),
+    },
     "headrest": {
         "mode": enum("passive", "active"),
         "sensor_x": q("m"),
