@@ -231,6 +231,15 @@ def run(
         ),
     ] = None,
     overrides: SetOption = None,
+    name: Annotated[
+        str | None,
+        typer.Option(
+            "--name",
+            metavar="NAME",
+            help="Results folder name (default: the scenario's name, plus +<hash of the "
+            "overrides> when --set is given, so the baseline is never replaced).",
+        ),
+    ] = None,
     quiet: Annotated[
         bool,
         typer.Option("--quiet", "-q", help="Print nothing on success (errors still go to stderr)."),
@@ -247,17 +256,21 @@ def run(
             warnings.simplefilter("ignore", PendingDeprecationWarning)
             from crashlab import pipeline
 
-            result, _files = _run_with_status(pipeline, scenario, out, overrides or [], quiet)
-            out_dir = pipeline.default_output_dir(result.scenario, out)
+            result, _files = _run_with_status(
+                pipeline, scenario, out, overrides or [], quiet, name
+            )
+            out_dir = pipeline.default_output_dir(result.scenario, out, overrides or [], name)
     except (Exception, KeyboardInterrupt) as exc:
 
         def partial_results(error: SolverError) -> str:
-            partial = getattr(error, "partial", None)
-            if partial is None or getattr(partial, "scenario", None) is None:
+            folder = getattr(error, "folder", None)
+            if folder is None:
                 return " (no results were written)"
-            from crashlab import pipeline
-
-            folder = pipeline.default_output_dir(partial.scenario, out)
+            partial = getattr(error, "partial", None)
+            missing = getattr(partial, "export_problems", None)
+            if missing:
+                kept = ", ".join(p.split(":", 1)[0] for p in missing)
+                return f" (partial results were written to {folder}; not written: {kept})"
             return f" (partial results were written to {folder})"
 
         _fail(
@@ -273,15 +286,17 @@ def run(
     _print_summary(result, out_dir)
 
 
-def _run_with_status(pipeline, scenario: str, out, overrides: list[str], quiet: bool):
+def _run_with_status(
+    pipeline, scenario: str, out, overrides: list[str], quiet: bool, name: str | None = None
+):
     """``pipeline.run`` with a spinner on an interactive stderr (never in pipes or tests)."""
     if not quiet and sys.stderr.isatty():
         from rich.console import Console
 
         console = Console(stderr=True)
         with console.status(f"Simulating {scenario} ..."):
-            return pipeline.run(scenario, out=out, overrides=overrides)
-    return pipeline.run(scenario, out=out, overrides=overrides)
+            return pipeline.run(scenario, out=out, overrides=overrides, name=name)
+    return pipeline.run(scenario, out=out, overrides=overrides, name=name)
 
 
 @app.command()
@@ -457,6 +472,7 @@ def _study_command(
     retry_failed: bool,
     plots: bool,
     quiet: bool,
+    overwrite: bool = False,
 ) -> None:
     """``crashlab study`` / ``crashlab sweep``: run a study file with a progress bar."""
     debug = bool((ctx.obj or {}).get("debug"))
@@ -470,6 +486,7 @@ def _study_command(
         kwargs = dict(
             scheduler=scheduler,
             resume=resume,
+            overwrite=overwrite,
             retry_failed=retry_failed,
             n_workers=workers,
             plots=plots,
@@ -508,6 +525,9 @@ def _study_command(
             debug,
             interrupted=f"interrupted; finished runs are kept (rerun with --resume): {out or ''}",
         )
+    moved = result.execution.moved_aside if result.execution is not None else None
+    if moved is not None:  # said even with --quiet: files the user knew moved
+        typer.echo(f"The previous study was moved to {moved}", err=True)
     if quiet:
         return
     frame = result.frame
@@ -535,6 +555,14 @@ WorkersOption = Annotated[
 ResumeOption = Annotated[
     bool, typer.Option("--resume", help="Keep finished runs from the study's store.")
 ]
+OverwriteOption = Annotated[
+    bool,
+    typer.Option(
+        "--overwrite",
+        help="Start over: move the stored study (store, histories, outputs) into "
+        "previous-<time>/ in its folder (nothing is deleted).",
+    ),
+]
 RetryOption = Annotated[
     bool, typer.Option("--retry-failed", help="With --resume: rerun failed runs too.")
 ]
@@ -552,12 +580,23 @@ def _study_cli(kind: str, doc: str) -> Callable[..., None]:
         scheduler: SchedulerOption = None,
         workers: WorkersOption = None,
         resume: ResumeOption = False,
+        overwrite: OverwriteOption = False,
         retry_failed: RetryOption = False,
         plots: PlotsOption = True,
         quiet: QuietOption = False,
     ) -> None:
         _study_command(
-            ctx, kind, study_file, out, scheduler, workers, resume, retry_failed, plots, quiet
+            ctx,
+            kind,
+            study_file,
+            out,
+            scheduler,
+            workers,
+            resume,
+            retry_failed,
+            plots,
+            quiet,
+            overwrite=overwrite,
         )
 
     command.__doc__ = doc

@@ -9,34 +9,95 @@ The CLI calls these; so can a notebook::
 
 from __future__ import annotations
 
+import hashlib
+import signal
+import threading
 import time as wallclock
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from crashlab.errors import SolverError
+from crashlab.errors import ExportError, ScenarioError, SolverError
 from crashlab.export import PlotWorker, write_results
 from crashlab.model.build import build_model
+from crashlab.names import check_name, output_folder
 from crashlab.result import RunResult
 from crashlab.scenario import Scenario, load_scenario
 from crashlab.signals import build_result
 from crashlab.solve import solve
+
+# where an override comes from in messages and records (the loader's label for --set)
+OVERRIDE_LABEL = "--set"
+NAME_OPTION = "--name"
+_META_OVERRIDES = ("name", "description")  # overrides that change no value of the run
+
+
+@contextmanager
+def interrupt_wins() -> Iterator[None]:
+    """Ctrl-C inside the block ends it in KeyboardInterrupt, whatever the solver made of it.
+
+    Exudyn calls crashlab's Python user functions from C++; a KeyboardInterrupt raised in one
+    is caught there and comes back as a failed solve ("settling did not converge", exit 3)
+    or a stopped integration. The handler notes that Ctrl-C was pressed, so the block can
+    be ended as what it is: an interruption (exit 130, not stored as a failed run).
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.getsignal(signal.SIGINT)
+    if not callable(previous):  # SIG_IGN (a Dask worker, the plot child) or SIG_DFL: leave it
+        yield
+        return
+    pressed: list[bool] = []
+
+    def note(signum: int, frame: Any) -> None:
+        pressed.append(True)
+        previous(signum, frame)  # the default handler raises KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, note)
+    try:
+        yield
+    except KeyboardInterrupt:
+        raise
+    except BaseException:
+        if pressed:
+            raise KeyboardInterrupt from None
+        raise
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if pressed:
+        raise KeyboardInterrupt
+
+
+def scenario_overrides(scenario: Scenario) -> tuple[str, ...]:
+    """``path=value`` of every leaf of ``scenario`` that an override set (as written)."""
+    from crashlab.scenario.loader import OVERRIDE_SOURCE
+
+    return tuple(
+        f"{path}={par.given}"
+        for path, par in scenario.parameters.items()
+        if par.source == OVERRIDE_SOURCE
+    )
 
 
 def simulate(scenario: Scenario) -> RunResult:
     """Assemble and solve ``scenario``; the result holds what was computed even on failure.
 
     A solver blow-up gives a result with ``complete=False`` and ``failure`` set; call
-    :func:`check_complete` to turn that into a SolverError.
+    :func:`check_complete` to turn that into a SolverError. Ctrl-C raises KeyboardInterrupt
+    (also when it lands inside the solver), never a SolverError.
     """
     start = wallclock.perf_counter()
-    model = build_model(scenario)
-    built = wallclock.perf_counter()
-    raw = solve(model)
+    with interrupt_wins():
+        model = build_model(scenario)
+        built = wallclock.perf_counter()
+        raw = solve(model)
     solved = wallclock.perf_counter()
     result = build_result(model, raw)
     result.wall_times["build"] = built - start
     result.wall_times["signals"] = wallclock.perf_counter() - solved
+    result.overrides = scenario_overrides(scenario)
     return result
 
 
@@ -47,32 +108,111 @@ def check_complete(result: RunResult) -> RunResult:
     return result
 
 
-def default_output_dir(scenario: Scenario, out: str | Path | None) -> Path:
-    """``<out>/<scenario name>`` (``results/<name>`` when no --out is given)."""
-    return Path(out if out is not None else "results") / scenario.name
+def override_texts(overrides: Iterable[str] | Mapping[str, Any] | None) -> tuple[str, ...]:
+    """Overrides as ``path=value`` texts, in the order given (the last one wins)."""
+    if overrides is None:
+        return ()
+    if isinstance(overrides, Mapping):
+        return tuple(f"{k}={v}" for k, v in overrides.items())
+    if isinstance(overrides, str):
+        return (overrides,)
+    return tuple(str(o) for o in overrides)
+
+
+def _override_value(texts: tuple[str, ...], path: str) -> str | None:
+    value = None
+    for text in texts:
+        key, sep, rest = text.partition("=")
+        if sep and key.strip() == path:
+            value = rest.strip()
+    return value
+
+
+def override_suffix(overrides: Iterable[str] | Mapping[str, Any] | None) -> str:
+    """``+<8 hex>`` for overrides that change the run (sha256 of their texts), else ''."""
+    pairs = [
+        (k.strip(), v.strip()) for k, _, v in (t.partition("=") for t in override_texts(overrides))
+    ]
+    # spelled with or without spaces around '=', the same override gives the same folder
+    texts = [f"{k}={v}" for k, v in pairs if k not in _META_OVERRIDES]
+    if not texts:
+        return ""
+    return "+" + hashlib.sha256("\n".join(texts).encode("utf-8")).hexdigest()[:8]
+
+
+def default_output_dir(
+    scenario: Scenario,
+    out: str | Path | None,
+    overrides: Iterable[str] | Mapping[str, Any] | None = None,
+    name: str | None = None,
+) -> Path:
+    """The run's results folder: ``<out>/<folder name>`` (``out`` default ``results``).
+
+    The folder name is ``name`` if given (``--name``), else the scenario's name -- followed
+    by ``+<8 hex>`` of the overrides if overrides change the run, so a ``--set`` run never
+    replaces the baseline's folder. A name set with ``--set name=...`` is used as given.
+    Raises ScenarioError for a name that is not a plain folder name.
+    """
+    root = Path(out if out is not None else "results")
+    texts = override_texts(overrides)
+    if name is not None:
+        return output_folder(root, name, file=NAME_OPTION, field=None, error=ScenarioError)
+    set_name = _override_value(texts, "name")
+    if set_name is not None:
+        return output_folder(root, set_name, file=OVERRIDE_LABEL, error=ScenarioError)
+    file = scenario.file if scenario.file is not None else None
+    check_name(scenario.name, file=file, error=ScenarioError)
+    return output_folder(
+        root, scenario.name + override_suffix(texts), file=file, error=ScenarioError
+    )
 
 
 def run(
     path: str | Path,
     out: str | Path | None = None,
     overrides: Iterable[str] | Mapping[str, Any] | None = None,
+    *,
+    name: str | None = None,
 ) -> tuple[RunResult, dict[str, Path]]:
     """Load, simulate and write a scenario: what ``crashlab run`` does.
 
-    Results go to ``<out>/<scenario name>/`` (written atomically). A run that blew up still
-    writes what it computed, then raises SolverError.
+    Results go to :func:`default_output_dir` (written atomically; the name is checked before
+    anything is solved). A run that blew up still writes what it computed -- every file that
+    can be written from it -- then raises SolverError, whose ``folder`` says where.
     """
     t0 = wallclock.perf_counter()
+    texts = override_texts(overrides)
+    if name is not None:
+        check_name(name, file=NAME_OPTION, field=None, error=ScenarioError)
+    set_name = _override_value(texts, "name")
+    if set_name is not None:
+        check_name(set_name, file=OVERRIDE_LABEL, error=ScenarioError)
     scenario = load_scenario(path, overrides)
+    folder = default_output_dir(scenario, out, texts, name)
     loaded = wallclock.perf_counter()
     # the plotting process starts now so that its matplotlib import overlaps the solve
     worker = PlotWorker() if scenario["output.plots"] else None
     try:
         result = simulate(scenario)
         result.wall_times["load"] = loaded - t0
-        files = write_results(result, default_output_dir(scenario, out), plot_worker=worker)
+        result.overrides = texts
+        try:
+            files = write_results(result, folder, plot_worker=worker)
+        except ExportError as error:
+            if result.complete:
+                raise
+            # a partial result that could not be written at all: still a solver failure
+            raise SolverError(
+                f"{scenario.name}: {result.failure}; its results could not be written ({error})",
+                partial=None,
+            ) from None
     finally:
         if worker is not None:
             worker.close()
-    check_complete(result)
+    try:
+        check_complete(result)
+    except SolverError as error:
+        error.folder = folder  # type: ignore[attr-defined]
+        error.files = files  # type: ignore[attr-defined]
+        raise
     return result, files

@@ -42,6 +42,10 @@ class RunResult:
     wall_times: dict[str, float] = field(default_factory=dict)
     complete: bool = True
     failure: str | None = None
+    # ``path=value`` overrides this run was made with (--set, a study's, a test's), in order
+    overrides: tuple[str, ...] = ()
+    # files of a partial run that could not be written (``"results.xlsx: <why>"``)
+    export_problems: list[str] = field(default_factory=list)
 
     def summary_frame(self) -> pd.DataFrame:
         """Summary as a table: quantity, value, unit, description."""

@@ -17,6 +17,7 @@ import signal
 import sys
 import time
 import traceback
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -117,41 +118,72 @@ def write_results(
         File name -> final path (e.g. ``"results.xlsx" -> out_dir/results.xlsx``), in writing
         order, ``run.json`` last.
 
+    A partial result (``complete=False``) keeps every file that can be written; the ones that
+    cannot are listed in ``result.export_problems`` and in run.json (``export_problems``).
+
     Raises:
-        ExportError: a file or the folder could not be written; the previous folder is intact.
+        ExportError: a file (of a complete run) or the folder could not be written; the
+            previous folder is intact.
     """
     final = Path(out_dir)
     if plots_enabled is None:
         plots_enabled = bool(tables.scenario_value(result.scenario, "output.plots", True))
+    # A complete run is all or nothing: any failure leaves the previous folder untouched. A
+    # partial run (solver failure) keeps every file that can be written from it, and run.json
+    # says which could not.
+    strict = result.complete
+    result.export_problems = []
+
+    def attempt(label: str, write: Callable[[], Any]) -> Any:
+        if strict:
+            return write()
+        try:
+            return write()
+        except Exception as error:  # noqa: BLE001 - recorded in run.json, the rest goes on
+            result.export_problems.append(f"{label}: {type(error).__name__}: {error}")
+            return None
+
     started = time.perf_counter()
     with atomic_directory(final) as tmp:
         # plots in a second process while the tables are written
         worker = None
         if plots_enabled:
             worker = plot_worker if plot_worker is not None else PlotWorker()
-            worker.submit(result, tmp)
+            try:
+                worker.submit(result, tmp)
+            except Exception as error:
+                worker.close()
+                if strict:
+                    raise
+                result.export_problems.append(f"plots: {type(error).__name__}: {error}")
+                worker = None
         elif plot_worker is not None:
             plot_worker.close()
         try:
             # Module-attribute calls (not names imported above) so a monkeypatched writer is
             # the one used -- the atomicity tests rely on that.
             written = [
-                tables.write_scenario_yaml(result, tmp / SCENARIO_FILE),
-                tables.write_csv(result, tmp / CSV_FILE),
-                tables.write_xlsx(result, tmp / XLSX_FILE),
+                attempt(
+                    SCENARIO_FILE, lambda: tables.write_scenario_yaml(result, tmp / SCENARIO_FILE)
+                ),
+                attempt(CSV_FILE, lambda: tables.write_csv(result, tmp / CSV_FILE)),
+                attempt(XLSX_FILE, lambda: tables.write_xlsx(result, tmp / XLSX_FILE)),
             ]
             if tables.scenario_value(result.scenario, "output.isomme", True):
                 # the ISO/TS 13499 test other crash tools read: isomme/<name>.mme + Channel/
-                importlib.import_module("crashlab.export.isomme").write_result_isomme(
-                    result, tmp / ISOMME_FOLDER
-                )
-                written.append(tmp / ISOMME_FOLDER)
+                isomme = importlib.import_module("crashlab.export.isomme")
+                if attempt(
+                    ISOMME_FOLDER,
+                    lambda: isomme.write_result_isomme(result, tmp / ISOMME_FOLDER),
+                ) is not None:
+                    written.append(tmp / ISOMME_FOLDER)
         except BaseException:
             if worker is not None:
                 worker.close()
             raise
         if worker is not None:
-            written += worker.wait()
+            written += attempt("plots", worker.wait) or []
+        written = [p for p in written if p is not None]
         # run.json last: it lists the other files and marks the folder as crashlab results.
         result.wall_times["export"] = time.perf_counter() - started
         written.append(tables.write_run_json(result, tmp / RUN_FILE, [p.name for p in written]))

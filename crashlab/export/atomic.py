@@ -5,12 +5,16 @@ Files are written under a temporary name in the *same* directory and moved into 
 file is never put in ``/tmp``.
 
 A whole results folder is built in a hidden sibling directory and swapped in when complete
-(see :func:`atomic_directory`).
+(see :func:`atomic_directory`). While it is built, that directory holds an owner file locked
+by the builder (``flock``: the kernel drops the lock when the process dies, however it dies),
+so a later run can tell an abandoned temporary folder (``kill -9``, power loss) from one that
+another process is still writing, and removes only the abandoned ones it made itself.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import secrets
 import shutil
 from collections.abc import Callable, Iterator
@@ -22,6 +26,15 @@ from crashlab.errors import ExportError
 # A folder is only replaced if it is empty or carries this file, i.e. it looks like an earlier
 # crashlab results folder; this stops ``--out ~`` or ``--out .`` from wiping unrelated files.
 RESULTS_MARKER = "run.json"
+
+# Inside a temporary results folder while it is built; locked by the process building it.
+OWNER_FILE = ".crashlab-owner"
+_TEMP_DIR = re.compile(r"\..+\.tmp-[0-9a-f]{8}")
+
+try:  # POSIX; elsewhere temporary folders are not claimed, and never cleaned up
+    import fcntl
+except ImportError:  # pragma: no cover - Windows
+    fcntl = None  # type: ignore[assignment]
 
 
 def _temp_sibling(path: Path, kind: str) -> Path:
@@ -92,6 +105,63 @@ def _check_replaceable(path: Path, is_earlier: Callable[[Path], bool]) -> None:
         )
 
 
+def _claim(folder: Path) -> int | None:
+    """Create and lock ``folder``'s owner file; the descriptor holds the lock (None: no flock)."""
+    if fcntl is None:
+        return None
+    fd = os.open(folder / OWNER_FILE, os.O_CREAT | os.O_RDWR, 0o644)
+    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)  # fresh folder: nobody else has it
+    os.write(fd, f"{os.getpid()}\n".encode())  # for a curious reader; the lock is what counts
+    return fd
+
+
+def _release(folder: Path, fd: int | None) -> None:
+    if fd is None:
+        return
+    try:
+        (folder / OWNER_FILE).unlink(missing_ok=True)
+    finally:
+        os.close(fd)
+
+
+def clean_stale_temporaries(parent: str | os.PathLike[str]) -> list[Path]:
+    """Remove abandoned temporary results folders in ``parent``; return what was removed.
+
+    Only folders named like crashlab's (``.<name>.tmp-<8 hex>``) that hold crashlab's owner
+    file are candidates, and only those whose owner lock can be taken -- i.e. whose builder
+    is gone. Anything else (another process's folder in progress, a user's folder, an older
+    crashlab's folder without an owner file) is left alone.
+    """
+    removed: list[Path] = []
+    if fcntl is None:
+        return removed
+    try:
+        entries = list(os.scandir(parent))
+    except OSError:
+        return removed
+    for entry in entries:
+        if not _TEMP_DIR.fullmatch(entry.name) or not entry.is_dir(follow_symlinks=False):
+            continue
+        folder = Path(entry.path)
+        try:
+            fd = os.open(folder / OWNER_FILE, os.O_RDWR | os.O_NOFOLLOW)
+        except OSError:  # no owner file: not ours to judge
+            continue
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:  # still held: its builder is alive
+            os.close(fd)
+            continue
+        try:
+            shutil.rmtree(folder)
+            removed.append(folder)
+        except OSError:
+            pass
+        finally:
+            os.close(fd)
+    return removed
+
+
 @contextmanager
 def atomic_directory(
     path: str | os.PathLike[str], is_earlier: Callable[[Path], bool] = _is_results_folder
@@ -105,7 +175,9 @@ def atomic_directory(
     the second rename fails, the old folder is put back.
 
     An existing ``path`` is only replaced if it is empty or ``is_earlier(path)`` says it is an
-    earlier output of the same kind (default: it contains ``run.json``).
+    earlier output of the same kind (default: it contains ``run.json``). Abandoned temporary
+    folders of earlier, killed runs next to ``path`` are removed first
+    (:func:`clean_stale_temporaries`).
 
     Raises:
         ExportError: ``path`` is not replaceable, or a rename failed.
@@ -115,12 +187,19 @@ def atomic_directory(
     tmp = _temp_sibling(target, "tmp")
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
+        clean_stale_temporaries(target.parent)
         os.mkdir(tmp)  # mode 0o777 & ~umask; tempfile.mkdtemp would give 0o700
     except OSError as exc:
         raise ExportError(f"cannot create results folder next to {target}: {exc}") from exc
     try:
+        owner = _claim(tmp)
+    except OSError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise ExportError(f"cannot create results folder next to {target}: {exc}") from exc
+    try:
         yield tmp
     except BaseException:
+        _release(tmp, owner)
         shutil.rmtree(tmp, ignore_errors=True)
         raise
 
@@ -133,7 +212,10 @@ def atomic_directory(
     except OSError as exc:
         if old is not None and old.exists() and not target.exists():
             os.rename(old, target)
+        _release(tmp, owner)
         shutil.rmtree(tmp, ignore_errors=True)
         raise ExportError(f"cannot move the new results into {target}: {exc}") from exc
+    # the owner file came along (so the folder was claimed up to the rename); it goes now
+    _release(target, owner)
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)

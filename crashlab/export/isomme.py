@@ -172,6 +172,9 @@ def write_result_isomme(result: RunResult, folder: str | os.PathLike[str]) -> Pa
     number = export_test_number(result)
     collision = scenario_value(result.scenario, "collision.type", "rear")
     description = getattr(result.scenario, "description", None) or number
+    overrides = "; ".join(getattr(result, "overrides", ()))
+    if overrides:  # the file's description no longer tells the whole story
+        description = f"{description} [overridden: {overrides}]"
     info = {
         "Laboratory name": "crashlab (simulation)",
         "Laboratory test ref. number": number,
@@ -195,6 +198,8 @@ def write_result_isomme(result: RunResult, folder: str | os.PathLike[str]) -> Pa
         "occupant: generic multibody occupant, no ISO dummy type (fine location 3 = 00)",
         "filter class 0: unfiltered simulation output",
     ]
+    if overrides:
+        comments.append(f"scenario overrides: {overrides}")
     if not result.complete:
         comments.append(f"incomplete run: {result.failure or 'solver failure'}")
     return write_isomme(folder, number, channels, info, comments=comments)

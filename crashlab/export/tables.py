@@ -247,6 +247,7 @@ def run_rows(result: RunResult) -> list[list[Any]]:
         ["scenario_file", _opt_str(getattr(sc, "file", None))],
         ["scenario_hash", _scenario_hash(sc)],
         ["collision_type", getattr(sc, "collision_type", None)],
+        ["overrides", "; ".join(getattr(result, "overrides", ())) or "none"],
         ["complete", result.complete],
         ["failure", result.failure or ""],
         ["output.sample_rate [Hz]", scenario_value(sc, "output.sample_rate")],
@@ -383,6 +384,8 @@ def run_info(result: RunResult, files: Sequence[str] | None = None) -> dict[str,
             "file": _opt_str(getattr(sc, "file", None)),
             "hash": _scenario_hash(sc),
             "collision_type": getattr(sc, "collision_type", None),
+            # what --set (or a study, or a test) changed from the scenario file
+            "overrides": list(getattr(result, "overrides", ())),
         },
         "complete": result.complete,
         "failure": result.failure,
@@ -395,6 +398,8 @@ def run_info(result: RunResult, files: Sequence[str] | None = None) -> dict[str,
         },
         "units": {"sample_rate": "Hz", "wall_times": "s", "events": "s"},
     }
+    if getattr(result, "export_problems", None):
+        info["export_problems"] = list(result.export_problems)
     if files is not None:
         info["files"] = list(files)
     return jsonable(info)

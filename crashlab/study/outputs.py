@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -38,7 +39,7 @@ from crashlab.study.runner import (
 )
 from crashlab.study.sensitivity import Sensitivity, analyse
 from crashlab.study.spec import Study, load_study
-from crashlab.study.store import STORE_FILE, Store
+from crashlab.study.store import STORE_FILE, Store, StudyLock, check_study_folder
 
 SWEEP_XLSX = "sweep.xlsx"
 STUDY_XLSX = "study.xlsx"
@@ -476,15 +477,22 @@ def plot_criteria_bars(res: StudyResult, path: Path) -> Path:
 # entry points
 
 
+@contextmanager
 def _execute(path: str | Path | Study, out: str | Path | None, options: dict[str, Any]):
-    """Load (if given a path), run and tabulate a study; returns the result and execution."""
+    """Load (if given a path), run and tabulate a study; yields the result and execution.
+
+    The study folder stays locked until the block (which writes the outputs) ends.
+    """
     study = path if isinstance(path, Study) else load_study(path)
     folder = Path(out) if out is not None else Path("results") / study.name
-    ex = execute(study, folder, **options)
-    frame, units = results_frame(study, ex)
-    res = StudyResult(study, folder, frame, units, ex)
-    res.files["store"] = ex.store
-    return res, ex
+    check_study_folder(folder)  # before anything is created
+    folder.mkdir(parents=True, exist_ok=True)
+    with StudyLock(folder) as lock:
+        ex = execute(study, folder, lock=lock, **options)
+        frame, units = results_frame(study, ex)
+        res = StudyResult(study, folder, frame, units, ex)
+        res.files["store"] = ex.store
+        yield res, ex
 
 
 def _any_ok(res: StudyResult) -> bool:
@@ -497,26 +505,27 @@ def run_sweep(
     """``crashlab sweep``: run the study at ``path`` and write sweep.xlsx and plots.
 
     ``out`` defaults to ``results/<study name>``. ``options`` go to
-    :func:`crashlab.study.runner.execute`: ``scheduler``, ``resume``, ``retry_failed``,
-    ``on_progress``, ``n_workers``. Ctrl-C: finished runs are kept and written to the
-    outputs, then KeyboardInterrupt is re-raised.
+    :func:`crashlab.study.runner.execute`: ``scheduler``, ``resume``, ``overwrite``,
+    ``retry_failed``, ``on_progress``, ``n_workers``. Ctrl-C: finished runs are kept and
+    written to the outputs, then KeyboardInterrupt is re-raised. The folder is locked until
+    the outputs are written.
     """
-    res, ex = _execute(path, out, options)
-    numeric = [p.path for p in res.study.parameters if p.numeric]
-    res.sensitivity = analyse(res.frame, numeric, _outputs(res), res.study.method)
-    res.files["sweep.xlsx"] = write_sweep_xlsx(res, res.folder / SWEEP_XLSX)
-    if plots and _any_ok(res):
-        for o in _outputs(res):
-            res.files[f"{o}_vs_parameters"] = plot_output_vs_parameters(
-                res, o, res.folder / PLOT_DIR / f"{o}_vs_parameters.png"
-            )
-        if numeric:
-            res.files["sensitivity"] = plot_sensitivity(
-                res, res.folder / PLOT_DIR / "sensitivity.png"
-            )
-    if ex.interrupted:
-        raise KeyboardInterrupt
-    return res
+    with _execute(path, out, options) as (res, ex):
+        numeric = [p.path for p in res.study.parameters if p.numeric]
+        res.sensitivity = analyse(res.frame, numeric, _outputs(res), res.study.method)
+        res.files["sweep.xlsx"] = write_sweep_xlsx(res, res.folder / SWEEP_XLSX)
+        if plots and _any_ok(res):
+            for o in _outputs(res):
+                res.files[f"{o}_vs_parameters"] = plot_output_vs_parameters(
+                    res, o, res.folder / PLOT_DIR / f"{o}_vs_parameters.png"
+                )
+            if numeric:
+                res.files["sensitivity"] = plot_sensitivity(
+                    res, res.folder / PLOT_DIR / "sensitivity.png"
+                )
+        if ex.interrupted:
+            raise KeyboardInterrupt
+        return res
 
 
 def run_study(
@@ -526,13 +535,13 @@ def run_study(
 
     Same options as :func:`run_sweep`.
     """
-    res, ex = _execute(path, out, options)
-    study = res.study
-    res.files["study.xlsx"] = write_study_xlsx(res, res.folder / STUDY_XLSX)
-    if plots and study.compare is not None and _any_ok(res):
-        res.files.update(plot_overlays(res, res.folder / PLOT_DIR))
-        name = f"criteria_{_slug(study.compare.baseline)}_vs_others"
-        res.files[name] = plot_criteria_bars(res, res.folder / PLOT_DIR / f"{name}.png")
-    if ex.interrupted:
-        raise KeyboardInterrupt
-    return res
+    with _execute(path, out, options) as (res, ex):
+        study = res.study
+        res.files["study.xlsx"] = write_study_xlsx(res, res.folder / STUDY_XLSX)
+        if plots and study.compare is not None and _any_ok(res):
+            res.files.update(plot_overlays(res, res.folder / PLOT_DIR))
+            name = f"criteria_{_slug(study.compare.baseline)}_vs_others"
+            res.files[name] = plot_criteria_bars(res, res.folder / PLOT_DIR / f"{name}.png")
+        if ex.interrupted:
+            raise KeyboardInterrupt
+        return res

@@ -14,7 +14,6 @@ from __future__ import annotations
 import io
 import logging
 import os
-import shutil
 import signal
 import socket
 import threading
@@ -32,7 +31,15 @@ from crashlab.errors import CrashlabError, ModelError, ScenarioError, SolverErro
 from crashlab.export.atomic import atomic_write_bytes
 from crashlab.study.design import DesignPoint, design_points, run_id
 from crashlab.study.spec import Study, StudyError, check_names
-from crashlab.study.store import FINAL, STORE_FILE, Store
+from crashlab.study.store import (
+    FINAL,
+    PREVIOUS_PREFIX,
+    STORE_FILE,
+    Store,
+    StudyLock,
+    check_study_folder,
+    move_previous_study,
+)
 
 ProgressCallback = Callable[[int, int, int, float | None], None]
 """``on_progress(done, failed, total, eta_s)``: runs finished (failed ones included), of them
@@ -42,25 +49,109 @@ HISTORY_DIR = "histories"
 UNITS_KEY = "_units"  # in a history file: the unit of each kept column, in column order
 SERIAL = "serial"
 
-_BASE_CACHE: dict[tuple[str, tuple[str, ...], int], tuple[Any, str]] = {}
+_BASE_CACHE: dict[tuple[str, tuple[str, ...]], tuple[Any, Any, str, list[Path]]] = {}
+
+
+def _extends_chain(path: Path) -> list[Path]:
+    """The scenario file and the files it ``extends``, in order (as the loader follows them)."""
+    import yaml
+
+    chain: list[Path] = []
+    current: Path | None = path.resolve()
+    while current is not None and current not in chain and current.is_file():
+        chain.append(current)
+        try:
+            data = yaml.safe_load(current.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, yaml.YAMLError):
+            break  # the loader reports it; the chain so far is what was read
+        parent = data.get("extends") if isinstance(data, dict) else None
+        current = (current.parent / parent).resolve() if isinstance(parent, str) else None
+    return chain
+
+
+def _stats(paths: list[Path]) -> tuple[tuple[int, int], ...]:
+    out = []
+    for p in paths:
+        try:
+            st = p.stat()
+            out.append((st.st_mtime_ns, st.st_size))
+        except OSError:
+            out.append((-1, -1))
+    return tuple(out)
+
+
+def _base_entry(base: str, fixed: tuple[str, ...]) -> tuple[Any, str, list[Path]]:
+    """(scenario, its value hash, its extends chain), loaded once per process per version.
+
+    The cache is keyed by the modification time and size of every file of the extends chain,
+    so an edited base (or base of the base) is loaded again, never served stale.
+    """
+    from crashlab.scenario import load_scenario
+
+    key = (base, fixed)
+    cached = _BASE_CACHE.get(key)
+    if cached is not None and cached[0] == _stats(cached[3]):
+        return cached[1], cached[2], cached[3]
+    _BASE_CACHE.clear()
+    chain = _extends_chain(Path(base))
+    stats = _stats(chain)
+    scenario = load_scenario(base, list(fixed))
+    _BASE_CACHE[key] = (stats, scenario, scenario.hash(), chain)
+    return scenario, _BASE_CACHE[key][2], chain
 
 
 def _base_scenario(base: str, fixed: tuple[str, ...]) -> Any:
     """The base scenario with the fixed overrides, loaded once per process (per file version)."""
-    from crashlab.scenario import load_scenario
-
-    key = (base, fixed, os.stat(base).st_mtime_ns)
-    if key not in _BASE_CACHE:
-        _BASE_CACHE.clear()
-        scenario = load_scenario(base, list(fixed))
-        _BASE_CACHE[key] = (scenario, scenario.hash())
-    return _BASE_CACHE[key][0]
+    return _base_entry(base, fixed)[0]
 
 
 def _cached_hash(base: str, fixed: tuple[str, ...]) -> str:
-    """Hash of the cached base scenario (computed once per load)."""
-    _base_scenario(base, fixed)
-    return next(iter(_BASE_CACHE.values()))[1]
+    """Hash of the cached base scenario's values (computed once per load)."""
+    return _base_entry(base, fixed)[1]
+
+
+def _digest(path: str | Path) -> str:
+    """sha256 of a file's content ("missing" if it cannot be read)."""
+    import hashlib
+
+    h = hashlib.sha256()
+    try:
+        with open(path, "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                h.update(block)
+    except OSError:
+        return "missing"
+    return h.hexdigest()
+
+
+def inputs_hash(base: str, fixed: tuple[str, ...], overrides: tuple[str, ...] = ()) -> str:
+    """Hash of everything a run reads: the scenario's values and the content of its files.
+
+    That is the content of every file of the extends chain and of every data file the
+    scenario names (``*_file`` fields: a sled pulse, ...; an override of such a field names
+    the file the run reads instead), by content, not path: an edited pulse CSV changes the
+    hash and so the run id, and ``--resume`` runs it again. Raises ScenarioError.
+    """
+    import hashlib
+    import json
+
+    from crashlab.scenario.loader import parse_override
+
+    scenario, value_hash, chain = _base_entry(base, fixed)
+    files = {
+        path: _digest(par.value)
+        for path, par in scenario.parameters.items()
+        if path.endswith("_file") and isinstance(par.value, str) and par.value
+    }
+    for text in overrides:
+        path, value = parse_override(text)
+        if path.endswith("_file"):  # from an override: relative to the working directory
+            files[path] = _digest(Path(value).resolve()) if value else ""
+    text = json.dumps(
+        {"values": value_hash, "chain": [_digest(p) for p in chain], "files": files},
+        sort_keys=True,
+    )
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
 def apply_overrides(base: Any, overrides: tuple[str, ...]) -> Any:
@@ -69,8 +160,9 @@ def apply_overrides(base: Any, overrides: tuple[str, ...]) -> Any:
 
 
 def base_hash(study: Study) -> str:
-    """Hash of the study's base scenario with its fixed overrides (raises ScenarioError)."""
-    return _cached_hash(str(study.base.resolve()), study.fixed)
+    """Hash of the study's base scenario with its fixed overrides and the content of every
+    file it reads (raises ScenarioError)."""
+    return inputs_hash(str(study.base.resolve()), study.fixed)
 
 
 def _histories(result: Any, columns: tuple[str, ...], rate: float | None) -> dict[str, np.ndarray]:
@@ -101,6 +193,8 @@ def run_one(
     ``summary`` (name -> value in its unit), ``units``, ``columns`` (time-history names),
     ``histories`` (name -> array, ``time`` [s] first) or None, ``wall_time`` [s] of this call,
     ``model_time`` [s] of build + settle + solve + signals, ``worker``.
+    ``expected_base_hash`` is the run's :func:`inputs_hash` when its id was made.
+    Ctrl-C (KeyboardInterrupt) is not a bad run: it propagates.
     """
     from crashlab.pipeline import simulate
 
@@ -117,8 +211,13 @@ def run_one(
     }
     try:
         scenario0 = _base_scenario(base, fixed)
-        if expected_base_hash is not None and _cached_hash(base, fixed) != expected_base_hash:
-            raise RuntimeError("the base scenario changed on disk since the study started")
+        if expected_base_hash is not None and (
+            inputs_hash(base, fixed, overrides) != expected_base_hash
+        ):
+            # the run id promised other inputs: recorded as an error, run again on resume
+            raise RuntimeError(
+                "the base scenario or a file it reads changed on disk since the study started"
+            )
         scenario = apply_overrides(scenario0, overrides)
         result = simulate(scenario)
         out["summary"] = {k: float(v.value) for k, v in result.summary.items()}
@@ -157,6 +256,7 @@ class Execution:
     store: Path
     run_wall_times: list[float]  # [s] per run recorded by this call (worker side)
     run_model_times: list[float]  # [s] build+settle+solve+signals per run recorded by this call
+    moved_aside: Path | None = None  # where --overwrite moved the previous study
 
 
 def _write_history(folder: Path, rid: str, arrays: dict[str, np.ndarray]) -> str:
@@ -299,9 +399,11 @@ def execute(
     *,
     scheduler: Any = None,
     resume: bool = False,
+    overwrite: bool = False,
     retry_failed: bool = False,
     on_progress: ProgressCallback | None = None,
     n_workers: int | None = None,
+    lock: StudyLock | None = None,
 ) -> Execution:
     """Run every point of ``study`` not yet in the store at ``out``/study.sqlite.
 
@@ -310,55 +412,80 @@ def execute(
     must see the same files at the same absolute paths); "serial" runs in this process; a
     ``distributed.Client`` is used as is (and not closed). ``resume`` keeps the stored runs and
     skips those finished ok, failed or invalid (deterministic outcomes; ``retry_failed`` reruns
-    failed and invalid ones too); runs with status ``error`` are always retried. Without
-    ``resume`` the store is emptied first.
+    failed and invalid ones too); runs with status ``error`` are always retried. A run's id
+    hashes the base scenario, the overrides and the content of every file the run reads
+    (:func:`inputs_hash`), so an edited input is never served from the store.
 
-    Ctrl-C stops the study: finished runs stay in the store and the returned Execution has
-    ``interrupted=True`` (the caller writes outputs, then re-raises).
+    Nothing is ever deleted: ``out`` must be new, empty or a crashlab study folder; a store
+    with runs is only continued with ``resume`` and only replaced with ``overwrite``, which
+    moves it (with its histories and outputs) into ``out/previous-<UTC time>/``. The folder
+    is locked while the study runs (``lock``: one the caller already holds).
+
+    Ctrl-C stops the study: finished runs stay in the store, the run it interrupted is not
+    stored (``--resume`` runs it), and the returned Execution has ``interrupted=True`` (the
+    caller writes outputs, then re-raises).
 
     Raises:
         ScenarioError: the base scenario with the fixed overrides is invalid.
-        StudyError: an output or history name is unknown (after the first complete run).
+        StudyError: an output or history name is unknown (after the first complete run); the
+            folder is not a study folder, is in use, or holds runs and neither ``resume`` nor
+            ``overwrite`` was given.
     """
     t0 = time.perf_counter()
     folder = Path(out)
-    folder.mkdir(parents=True, exist_ok=True)
+    if resume and overwrite:
+        raise StudyError("--resume continues the stored study, --overwrite starts over: not both")
+    check_study_folder(folder)
     base = str(study.base.resolve())
     bh = base_hash(study)
     points = design_points(study)
     fixed = study.fixed
-    ids = [run_id(bh, fixed, p.overrides) for p in points]
+    # a run that names a data file of its own hashes that file's content into its id
+    run_hashes = [
+        inputs_hash(base, fixed, p.overrides)
+        if any(o.partition("=")[0].strip().endswith("_file") for o in p.overrides)
+        else bh
+        for p in points
+    ]
+    ids = [run_id(h, fixed, p.overrides) for h, p in zip(run_hashes, points, strict=True)]
     # a Saltelli design with one parameter has AB_0 == B: such a run is solved once and its
     # row serves every point that names it; elsewhere a repeated run is a mistake
     if len(set(ids)) != len(ids) and study.method != "sobol":
         raise StudyError("the design repeats a run", file=study.file, field="design")
-    with Store(folder / STORE_FILE) as store:
-        if not resume:
-            store.clear()
-            shutil.rmtree(folder / HISTORY_DIR, ignore_errors=True)
-        store.set_meta("study", {"name": study.name, "file": str(study.file), "base": base})
-        store.set_meta("base_hash", bh)
-        keep = store.finished(("ok",) if retry_failed else FINAL)
-        stored = {r["run_id"]: r["status"] for r in store.rows()}
-        first = {}
-        for rid, p in zip(ids, points, strict=True):
-            first.setdefault(rid, p)
-        todo = [(p, rid) for rid, p in first.items() if rid not in keep]
-        skipped = len(first) - len(todo)
-        failed_before = sum(1 for rid in first if rid in keep and stored[rid] != "ok")
-        rec = _Recorder(study, store, folder, len(first), skipped, failed_before, on_progress)
-        rec.progress()
-        interrupted = False
-        args = (bh, study.histories, study.history_rate)
-        try:
-            if scheduler == SERIAL:
-                for p, rid in todo:
-                    res = run_one(base, fixed, p.overrides, *args)
-                    rec.record(p, rid, p.overrides, res)
-            elif todo:
-                _run_dask(rec, todo, base, fixed, args, scheduler, n_workers)
-        except KeyboardInterrupt:
-            interrupted = True
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise StudyError(f"cannot create the folder: {exc.strerror or exc}", file=folder) from None
+    held = lock if lock is not None else StudyLock(folder).acquire()
+    try:
+        moved = _prepare_store(folder, resume=resume, overwrite=overwrite)
+        with Store(folder / STORE_FILE) as store:
+            store.set_meta("study", {"name": study.name, "file": str(study.file), "base": base})
+            store.set_meta("base_hash", bh)
+            keep = store.finished(("ok",) if retry_failed else FINAL)
+            stored = {r["run_id"]: r["status"] for r in store.rows()}
+            first: dict[str, tuple[DesignPoint, str]] = {}
+            for rid, p, h in zip(ids, points, run_hashes, strict=True):
+                first.setdefault(rid, (p, h))
+            todo = [(p, rid, h) for rid, (p, h) in first.items() if rid not in keep]
+            skipped = len(first) - len(todo)
+            failed_before = sum(1 for rid in first if rid in keep and stored[rid] != "ok")
+            rec = _Recorder(study, store, folder, len(first), skipped, failed_before, on_progress)
+            rec.progress()
+            interrupted = False
+            extra = (study.histories, study.history_rate)
+            try:
+                if scheduler == SERIAL:
+                    for p, rid, h in todo:
+                        res = run_one(base, fixed, p.overrides, h, *extra)
+                        rec.record(p, rid, p.overrides, res)
+                elif todo:
+                    _run_dask(rec, todo, base, fixed, extra, scheduler, n_workers)
+            except KeyboardInterrupt:
+                interrupted = True
+    finally:
+        if lock is None:
+            held.release()
     return Execution(
         points=points,
         ids=ids,
@@ -370,15 +497,35 @@ def execute(
         store=folder / STORE_FILE,
         run_wall_times=rec.walls,
         run_model_times=rec.models,
+        moved_aside=moved,
+    )
+
+
+def _prepare_store(folder: Path, *, resume: bool, overwrite: bool) -> Path | None:
+    """Refuse to start over a store with runs unless told; ``overwrite`` moves it aside."""
+    path = folder / STORE_FILE
+    if not path.exists() or resume:
+        return None
+    if overwrite:
+        return move_previous_study(folder)
+    with Store(path) as store:
+        n = store.count()
+    if n == 0:  # an empty store (a study stopped before its first run): nothing to lose
+        return None
+    raise StudyError(
+        f"holds a study store with {n} runs; give --resume to continue it, or --overwrite "
+        f"to start over (the old store, histories and outputs are then moved into "
+        f"{PREVIOUS_PREFIX}<UTC time>/ there; nothing is deleted)",
+        file=folder,
     )
 
 
 def _run_dask(
     rec: _Recorder,
-    todo: list[tuple[DesignPoint, str]],
+    todo: list[tuple[DesignPoint, str, str]],
     base: str,
     fixed: tuple[str, ...],
-    args: tuple[Any, ...],
+    extra: tuple[Any, ...],
     scheduler: Any,
     n_workers: int | None,
 ) -> None:
@@ -387,9 +534,9 @@ def _run_dask(
     client, cluster, owned = _open_client(scheduler, n_workers)
     futures: dict[Any, tuple[DesignPoint, str]] = {}
     try:
-        for p, rid in todo:
+        for p, rid, h in todo:
             fut = client.submit(
-                run_one, base, fixed, p.overrides, *args, key=f"crashlab-run-{rid}", pure=False
+                run_one, base, fixed, p.overrides, h, *extra, key=f"crashlab-run-{rid}", pure=False
             )
             futures[fut] = (p, rid)
         for fut in as_completed(futures):

@@ -32,6 +32,7 @@ from typing import Any
 import yaml
 
 from crashlab.errors import InputError, ScenarioError
+from crashlab.names import check_name
 from crashlab.scenario.loader import parse_override, suggest
 from crashlab.scenario.schema import FIELDS
 from crashlab.scenario.units import parse_quantity
@@ -410,6 +411,8 @@ def load_study(path: str | Path) -> Study:
     for key, value in (("name", name), ("description", description)):
         if not isinstance(value, str):
             raise StudyError(f"must be text, got {value!r}", file=file, field=key)
+    # results/<name>/ is the study's default folder: a name, never a path
+    check_name(name, file=file, field="name", error=StudyError)
     base_text = data.get("base")
     if not isinstance(base_text, str) or not base_text:
         raise StudyError("expected the path of a scenario file", file=file, field="base")

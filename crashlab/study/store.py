@@ -6,20 +6,48 @@ and a reader (a notebook, ``sqlite3`` on the command line) can look while the st
 Outputs are kept as JSON (every summary value of the run, not only the selected ones, so a
 changed ``outputs`` list needs no rerun); ``json`` writes floats by ``repr``, which reads back
 bit for bit (NaN as ``NaN``).
+
+The study folder is crashlab's only if it holds the store (or its lock file): a folder with
+other files is never written into, and nothing in it is ever deleted. One study at a time
+runs in a folder: :class:`StudyLock` holds an exclusive ``flock`` on ``study.lock`` for as
+long as the study runs (the kernel releases it when the process ends, however it ends, so a
+crash never leaves a stale lock). Starting over (``--overwrite``) moves the previous store,
+histories and outputs into ``previous-<UTC time>/`` in the same folder.
 """
 
 from __future__ import annotations
 
+import datetime as _dt
 import json
+import os
 import sqlite3
 import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+try:  # POSIX; on other systems studies are not locked
+    import fcntl
+except ImportError:  # pragma: no cover - Windows
+    fcntl = None  # type: ignore[assignment]
+
 from crashlab.study.spec import StudyError
 
 STORE_FILE = "study.sqlite"
+LOCK_FILE = "study.lock"
+FORMAT = "crashlab study store 1"  # meta 'format': marks a store crashlab made
+# what a study writes into its folder (moved aside together by --overwrite)
+STUDY_ENTRIES = (
+    STORE_FILE,
+    f"{STORE_FILE}-wal",
+    f"{STORE_FILE}-shm",
+    f"{STORE_FILE}-journal",
+    "histories",
+    "sweep.xlsx",
+    "study.xlsx",
+    "plots",
+)
+PREVIOUS_PREFIX = "previous-"
 
 # ok: complete run; failed: the solver blew up (complete=False or SolverError); invalid: the
 # combination is not a valid scenario/model; error: anything else (worker lost, unexpected
@@ -57,6 +85,8 @@ class Store:
             self._db.execute("PRAGMA journal_mode=WAL")
             self._db.execute("PRAGMA synchronous=FULL")
             self._db.executescript(_SCHEMA)
+            if self.get_meta("format") is None:
+                self.set_meta("format", FORMAT)
         except sqlite3.Error as exc:
             raise StudyError(f"cannot open the study store: {exc}", file=self.path) from None
 
@@ -83,12 +113,9 @@ class Store:
             "INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)", (key, json.dumps(value))
         )
 
-    def clear(self) -> None:
-        """Forget every run and setting (a fresh, non-resumed study)."""
-        self._db.execute("BEGIN")
-        self._db.execute("DELETE FROM runs")
-        self._db.execute("DELETE FROM meta")
-        self._db.execute("COMMIT")
+    def count(self) -> int:
+        """Number of stored runs."""
+        return int(self._db.execute("SELECT COUNT(*) FROM runs").fetchone()[0])
 
     # -- runs --------------------------------------------------------------------------------
 
@@ -141,3 +168,133 @@ class Store:
                 "histories_file": r[10],
                 "finished_at": r[11],
             }
+
+
+# --------------------------------------------------------------------------------------------
+# the study folder: is it crashlab's, one study at a time, starting over without deleting
+
+
+def _is_crashlab_store(path: Path) -> bool:
+    """True if ``path`` is an SQLite file with crashlab's ``runs`` and ``meta`` tables."""
+    try:
+        with path.open("rb") as f:
+            if f.read(16) != b"SQLite format 3\x00":
+                return False
+        # read-write: a read-only open of a WAL store left by a killed study can fail
+        db = sqlite3.connect(path)
+        try:
+            tables = {r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+        finally:
+            db.close()
+    except (OSError, sqlite3.Error):
+        return False
+    return {"runs", "meta"} <= tables
+
+
+class StudyLock:
+    """Exclusive lock of a study folder (``flock`` on ``<folder>/study.lock``), or StudyError.
+
+    Use as a context manager. The lock file stays (deleting it would let two processes lock
+    two different files of the same name); the lock itself dies with the process.
+    """
+
+    def __init__(self, folder: str | Path):
+        self.folder = Path(folder)
+        self.path = self.folder / LOCK_FILE
+        self._fd: int | None = None
+
+    def acquire(self) -> StudyLock:
+        """Take the lock now; StudyError if another process holds it."""
+        if fcntl is None:  # pragma: no cover - Windows: no lock
+            return self
+        try:
+            fd = os.open(self.path, os.O_CREAT | os.O_RDWR, 0o644)
+        except OSError as exc:
+            raise StudyError(
+                f"cannot lock the study folder: {exc.strerror or exc}", file=self.path
+            ) from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.pread(fd, 64, 0).decode("ascii", "replace").strip()
+            os.close(fd)
+            who = f" (process {holder})" if holder.isdigit() else ""
+            raise StudyError(
+                f"another crashlab study is running in this folder{who}; wait for it to "
+                "finish, or choose another --out",
+                file=self.folder,
+            ) from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)  # who holds it, for the message above
+        self._fd = fd
+        return self
+
+    def release(self) -> None:
+        """Let the next study in."""
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+
+    def __enter__(self) -> StudyLock:
+        return self.acquire()
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
+def check_study_folder(folder: str | Path) -> None:
+    """Refuse (StudyError) a folder that exists and is not a crashlab study folder.
+
+    A study folder is one that does not exist yet, is empty, or holds the store or its lock
+    file; a store that is not crashlab's is refused as well. Nothing is created or changed.
+    """
+    folder = Path(folder)
+    if not folder.exists() and not folder.is_symlink():
+        return
+    if not folder.is_dir():
+        raise StudyError("the study's output folder exists and is not a folder", file=folder)
+    store = folder / STORE_FILE
+    if store.exists():
+        if not _is_crashlab_store(store):
+            raise StudyError(
+                f"{STORE_FILE} here is not a crashlab study store; refusing to touch it: "
+                "choose another --out",
+                file=folder,
+            )
+        return
+    if (folder / LOCK_FILE).is_file() or not any(folder.iterdir()):
+        return
+    raise StudyError(
+        f"the folder is not empty and holds no {STORE_FILE}, so it is not a crashlab study "
+        "folder; nothing was changed: choose another --out (a new or empty folder)",
+        file=folder,
+    )
+
+
+def move_previous_study(folder: str | Path) -> Path | None:
+    """Move the folder's store, histories and outputs into ``previous-<UTC time>/``.
+
+    Nothing is deleted. Returns the new folder, or None if there was nothing to move. Call it
+    with the folder's :class:`StudyLock` held.
+    """
+    folder = Path(folder)
+    present = [name for name in STUDY_ENTRIES if (folder / name).exists()]
+    if not present:
+        return None
+    stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    target = folder / f"{PREVIOUS_PREFIX}{stamp}"
+    n = 1
+    while target.exists():
+        n += 1
+        target = folder / f"{PREVIOUS_PREFIX}{stamp}-{n}"
+    try:
+        target.mkdir()
+        # the store's -wal file holds committed runs: it moves with the store, never alone
+        for name in present:
+            os.rename(folder / name, target / name)
+    except OSError as exc:
+        raise StudyError(
+            f"cannot move the previous study aside into {target}: {exc.strerror or exc}",
+            file=folder,
+        ) from None
+    return target

@@ -468,6 +468,13 @@ def validate(
     from crashlab.scenario import load_scenario
 
     test = load_test(data)
+    if out is None:  # results/validation/<test name>: the name must not leave that folder
+        from crashlab.errors import MeasuredDataError
+        from crashlab.names import output_folder
+
+        out = output_folder(
+            DEFAULT_OUT, test.name, file=test.metadata_file, error=MeasuredDataError
+        )
     path = Path(scenario) if scenario is not None else test.scenario
     if path is None:
         raise ValidationError(
@@ -482,5 +489,5 @@ def validate(
         test, result, criterion=criterion, sample_rate=rate, window=window, overrides=applied
     )
     if write:
-        report.files = write_report(report, out if out is not None else DEFAULT_OUT / test.name)
+        report.files = write_report(report, out)
     return report

@@ -6,7 +6,7 @@ import math
 import struct
 from pathlib import Path
 
-from crashlab.study.store import Store
+from crashlab.study.store import FORMAT, Store
 
 
 def row(rid: str, idx: int, status: str, value: float) -> dict:
@@ -47,8 +47,8 @@ def test_round_trip_and_reopen(tmp_path: Path) -> None:
         assert len(list(store.rows())) == 3
         store.set_meta("k", {"x": 1})
         assert store.get_meta("k") == {"x": 1}
-        store.clear()
-        assert list(store.rows()) == [] and store.get_meta("k") is None
+        assert store.count() == 3
+        assert store.get_meta("format") == FORMAT  # marks the store as crashlab's
 
 
 def test_wal_mode(tmp_path: Path) -> None:
