@@ -15,6 +15,7 @@ import multiprocessing.connection
 import os
 import signal
 import sys
+import threading
 import time
 import traceback
 from collections.abc import Callable
@@ -200,6 +201,32 @@ def _can_fork() -> bool:
     )
 
 
+def _die_with_parent(parent: int) -> None:
+    """Linux: have the kernel SIGKILL this (forked) process when its parent dies.
+
+    Without it, a parent killed mid-run (``kill -9``) leaves the plot child drawing into a
+    folder nobody will use, and failing on the closed pipe with a traceback.
+    """
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        pr_set_pdeathsig = 1  # <linux/prctl.h>
+        libc.prctl(pr_set_pdeathsig, signal.SIGKILL)
+    except (OSError, AttributeError):  # pragma: no cover - no prctl: the EOF checks remain
+        return
+    if os.getppid() != parent:  # the parent died before prctl took effect
+        os._exit(0)
+
+
+def _reply(send: Any, message: tuple[str, Any]) -> None:
+    """Send ``message`` to the parent; a parent that is gone is not an error worth a trace."""
+    try:
+        send.send(message)
+    except (BrokenPipeError, ConnectionResetError, EOFError):
+        os._exit(0)
+
+
 def _write_plots(result: RunResult, folder: Path) -> list[Path]:
     return importlib.import_module("crashlab.export.plots").write_plots(result, folder)
 
@@ -226,7 +253,14 @@ class PlotWorker:
         self._from_child, child_out = context.Pipe(duplex=False)
         self._process = context.Process(
             target=self._serve,
-            args=(child_in, child_out, (self._to_child, self._from_child)),
+            # the kernel's parent-death signal follows the forking *thread*: only the main
+            # thread lives as long as the process
+            args=(
+                child_in,
+                child_out,
+                (self._to_child, self._from_child),
+                threading.current_thread() is threading.main_thread(),
+            ),
             name="crashlab-plots",
             daemon=True,
         )
@@ -235,28 +269,38 @@ class PlotWorker:
         child_out.close()
 
     @staticmethod
-    def _serve(receive: Any, send: Any, parent_ends: tuple[Any, ...]) -> None:
+    def _serve(
+        receive: Any, send: Any, parent_ends: tuple[Any, ...], bind_to_parent: bool = True
+    ) -> None:
         # Ctrl-C is the parent's to handle: it stops this child with close()
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+        parent = os.getppid()
+        if bind_to_parent:
+            _die_with_parent(parent)
         for end in parent_ends:  # the fork copied them: close, or recv() never sees EOF
             end.close()
         try:
             importlib.import_module("crashlab.export.plots")  # the slow part, done ahead
             result, folder = receive.recv()
-        except EOFError:  # the parent had nothing to plot
+        except (EOFError, OSError):  # the parent had nothing to plot, or is gone
             return
         except BaseException:
-            send.send(("error", (None, traceback.format_exc())))
+            _reply(send, ("error", (None, traceback.format_exc())))
             return
         try:
-            send.send(("ok", [str(p) for p in _write_plots(result, Path(folder))]))
+            _reply(send, ("ok", [str(p) for p in _write_plots(result, Path(folder))]))
         except BaseException as error:  # everything goes back to the parent
+            if os.getppid() != parent:  # orphaned mid-plot: nobody to tell, leave quietly
+                return
             try:
-                send.send(("error", (error, traceback.format_exc())))
+                _reply(send, ("error", (error, traceback.format_exc())))
             except Exception:  # the exception itself does not pickle
-                send.send(("error", (None, traceback.format_exc())))
+                _reply(send, ("error", (None, traceback.format_exc())))
         finally:
-            send.close()
+            try:
+                send.close()
+            except OSError:
+                pass
 
     def submit(self, result: RunResult, folder: Path) -> None:
         """Start drawing ``result``'s PNGs into ``folder``."""

@@ -349,21 +349,67 @@ class _Recorder:
         self.progress()
 
 
+class _CtrlCWatcher:
+    """A forked child that dies of a Ctrl-C while its parent ignores SIGINT.
+
+    The terminal sends Ctrl-C to the whole process group. While the local cluster starts,
+    this process must ignore SIGINT (the worker processes inherit an ignored signal across
+    exec, and only that spares them a KeyboardInterrupt traceback each), so the Ctrl-C would
+    be lost; this child keeps SIGINT's default action and is killed by it, which the parent
+    reads in :meth:`stop`. The child does nothing but wait for the parent to close a pipe.
+    """
+
+    def __init__(self) -> None:
+        self.pid: int | None = None
+        if not hasattr(os, "fork"):  # pragma: no cover - not POSIX
+            return
+        read_end, self._write_end = os.pipe()
+        with warnings.catch_warnings():
+            # Python >= 3.12 warns on fork in a threaded process; the child calls only
+            # async-signal-safe functions (signal, read, _exit)
+            warnings.simplefilter("ignore", DeprecationWarning)
+            pid = os.fork()
+        if pid == 0:  # the child
+            try:
+                os.close(self._write_end)
+                signal.signal(signal.SIGINT, signal.SIG_DFL)
+                os.read(read_end, 1)  # end of file: the parent is done (or gone)
+            finally:
+                os._exit(0)
+        os.close(read_end)
+        self.pid = pid
+
+    def stop(self) -> bool:
+        """End the child; True if a Ctrl-C killed it."""
+        if self.pid is None:
+            return False
+        os.close(self._write_end)
+        _, status = os.waitpid(self.pid, 0)
+        self.pid = None
+        return os.WIFSIGNALED(status) and os.WTERMSIG(status) == signal.SIGINT
+
+
 @contextmanager
 def _workers_ignore_sigint() -> Iterator[None]:
     """Start worker processes with SIGINT ignored (an ignored signal survives exec).
 
     Ctrl-C goes to the whole process group; the client handles it (keeps finished runs, shuts
-    the cluster down), so the workers need not print a KeyboardInterrupt traceback each.
+    the cluster down), so the workers need not print a KeyboardInterrupt traceback each. A
+    Ctrl-C pressed meanwhile is not lost (:class:`_CtrlCWatcher`): it is raised as
+    KeyboardInterrupt when the block ends.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    watcher = _CtrlCWatcher()
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
+        pressed = watcher.stop()
+    if pressed:
+        raise KeyboardInterrupt
 
 
 def _open_client(scheduler: Any, n_workers: int | None) -> tuple[Any, Any, bool]:
@@ -373,17 +419,23 @@ def _open_client(scheduler: Any, n_workers: int | None) -> tuple[Any, Any, bool]
     if isinstance(scheduler, Client):
         return scheduler, None, False
     if scheduler is None:
-        with warnings.catch_warnings(), _workers_ignore_sigint():
-            # the scheduler's HTTP server moves to a free port when 8787 is taken (another
-            # cluster on the machine); that is fine here and not worth a warning per study
-            warnings.filterwarnings("ignore", message="Port .* is already in use")
-            cluster = LocalCluster(
-                n_workers=n_workers or os.cpu_count() or 1,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-                silence_logs=logging.ERROR,
-            )
+        cluster = None
+        try:
+            with warnings.catch_warnings(), _workers_ignore_sigint():
+                # the scheduler's HTTP server moves to a free port when 8787 is taken (another
+                # cluster on the machine); that is fine here and not worth a warning per study
+                warnings.filterwarnings("ignore", message="Port .* is already in use")
+                cluster = LocalCluster(
+                    n_workers=n_workers or os.cpu_count() or 1,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                    silence_logs=logging.ERROR,
+                )
+        except KeyboardInterrupt:  # Ctrl-C while the cluster started: stop it, quietly
+            if cluster is not None:
+                cluster.close()
+            raise
         return Client(cluster), cluster, True
     if isinstance(scheduler, str):
         try:
