@@ -1,0 +1,177 @@
+"""Issue 10: Ctrl-C is an interruption (exit 130), never a solver failure; a partial run keeps
+what can be written (exit 3); the plot child dies with its parent, quietly."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+import crashlab
+import crashlab.solve
+from crashlab.cli import app
+from crashlab.errors import ExportError
+
+ROOT = Path(__file__).resolve().parents[2]
+REAR_33 = ROOT / "scenarios" / "rear_33kmh.yaml"
+FAST = ["collision.duration=0.1 s", "output.kinematics_times=[0.0]", "output.plots=false"]
+# the dynamic settling takes about 1.4 s (500 steps with Python user functions): time to press
+# Ctrl-C inside it
+SLOW_SETTLE = [*FAST, "settle.method=dynamic"]
+CTRL_C_AFTER = 0.3  # s into the settling
+
+
+@pytest.fixture
+def ctrl_c_in_settling(monkeypatch: pytest.MonkeyPatch):
+    """Press Ctrl-C (SIGINT to this process) 0.3 s into the n-th settling; records what the
+    settling itself made of it."""
+    seen: list[str] = []
+    state = {"calls": 0, "at": 1}
+    original = crashlab.solve.settle
+
+    def settle(model, method="static"):
+        state["calls"] += 1
+        if state["calls"] == state["at"]:
+            threading.Timer(CTRL_C_AFTER, os.kill, (os.getpid(), signal.SIGINT)).start()
+        try:
+            return original(model, method)
+        except BaseException as error:
+            seen.append(type(error).__name__)
+            raise
+
+    monkeypatch.setattr(crashlab.solve, "settle", settle)
+    return state, seen
+
+
+def test_ctrl_c_during_settling_raises_keyboard_interrupt(ctrl_c_in_settling) -> None:
+    _, seen = ctrl_c_in_settling
+    scenario = crashlab.load_scenario(REAR_33, SLOW_SETTLE)
+    with pytest.raises(KeyboardInterrupt):
+        crashlab.simulate(scenario)
+    # inside, Exudyn caught the KeyboardInterrupt and the settling reported non-convergence:
+    # the situation of the issue, turned back into what it was
+    assert seen == ["SolverError"]
+
+
+def test_ctrl_c_during_settling_exits_130(ctrl_c_in_settling, tmp_path: Path) -> None:
+    args = ["run", str(REAR_33), "--out", str(tmp_path / "out")]
+    result = CliRunner().invoke(app, [*args, *[a for o in SLOW_SETTLE for a in ("--set", o)]])
+    assert result.exit_code == 130, result.output
+    assert result.stderr.startswith("Error: interrupted")
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+def test_serial_sweep_does_not_store_the_interrupted_run(ctrl_c_in_settling, tmp_path) -> None:
+    from crashlab.study import load_study
+    from crashlab.study.runner import execute
+    from crashlab.study.store import STORE_FILE, Store
+
+    state, _ = ctrl_c_in_settling
+    state["at"] = 2  # the second run, the one with the slow settling, is interrupted
+    study = tmp_path / "s.yaml"
+    fixed = "".join(f"  - {o}\n" for o in FAST)
+    study.write_text(
+        f"name: s\nbase: {REAR_33}\ndesign:\n  method: list\n  runs:\n"
+        "    - {settle.method: static}\n    - {settle.method: dynamic}\n"
+        f"fixed:\n{fixed}",
+        "utf-8",
+    )
+    first = execute(load_study(study), tmp_path / "out", scheduler="serial")
+    assert first.interrupted and first.ran == 1
+    with Store(tmp_path / "out" / STORE_FILE) as store:
+        assert [r["status"] for r in store.rows()] == ["ok"]  # not a "failed" second row
+    state["at"] = 0  # no more Ctrl-C
+    again = execute(load_study(study), tmp_path / "out", scheduler="serial", resume=True)
+    assert (again.skipped, again.ran, again.failed) == (1, 1, 0)
+
+
+def test_partial_run_keeps_what_can_be_written_and_exits_3(tmp_path, monkeypatch) -> None:
+    from crashlab.export import isomme
+
+    def broken(result, folder):
+        raise ExportError("cannot write channel 3: value out of range")
+
+    monkeypatch.setattr(isomme, "write_result_isomme", broken)
+    # explicit RK4 at a 5 ms step is far beyond the stability limit: a blow-up
+    blow_up = ["collision.duration=0.3 s", "solver.method=rk44", "solver.step=5 ms"]
+    blow_up += ["output.plots=false"]
+    out = tmp_path / "out"
+    args = ["run", str(REAR_33), "--out", str(out), "--name", "partial"]
+    result = CliRunner().invoke(app, [*args, *[a for o in blow_up for a in ("--set", o)]])
+    assert result.exit_code == 3, result.output
+    assert "partial results were written" in result.stderr
+    assert "not written: isomme" in result.stderr
+    folder = out / "partial"
+    info = json.loads((folder / "run.json").read_text("utf-8"))
+    assert info["complete"] is False
+    assert info["export_problems"] == [
+        "isomme: ExportError: cannot write channel 3: value out of range"
+    ]
+    kept = {p.name for p in folder.iterdir()}
+    assert {"results.csv", "results.xlsx", "scenario.resolved.yaml", "run.json"} <= kept
+    assert "isomme" not in kept
+
+
+def test_complete_run_stays_all_or_nothing(tmp_path, monkeypatch) -> None:
+    from crashlab.export import isomme
+
+    def broken(result, folder):
+        raise ExportError("disk full")
+
+    monkeypatch.setattr(isomme, "write_result_isomme", broken)
+    with pytest.raises(ExportError):
+        crashlab.run(REAR_33, out=tmp_path, overrides=FAST)
+    assert list(tmp_path.iterdir()) == []
+
+
+ORPHAN = """
+import sys, time
+from pathlib import Path
+from crashlab.export import PlotWorker, plots
+
+def slow(result, folder):
+    time.sleep(30)  # the parent is killed meanwhile
+    return []
+
+plots.write_plots = slow  # the fork copies it
+worker = PlotWorker()
+worker.submit(None, Path(sys.argv[2]))  # any picklable result will do for `slow`
+print(worker._process.pid, flush=True)
+time.sleep(60)
+"""
+
+
+def test_plot_child_dies_with_its_parent_quietly(tmp_path: Path) -> None:
+    script = tmp_path / "orphan.py"
+    script.write_text(ORPHAN, "utf-8")
+    proc = subprocess.Popen(
+        [sys.executable, str(script), str(REAR_33), str(tmp_path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert proc.stdout is not None
+    child = int(proc.stdout.readline())
+    proc.kill()  # kill -9: no cleanup of any kind in the parent
+    _, err = proc.communicate(timeout=30)  # returns once the child closed stderr too
+    deadline = time.monotonic() + 5.0
+    while time.monotonic() < deadline and _alive(child):
+        time.sleep(0.05)
+    assert not _alive(child)
+    assert "Traceback" not in err and "BrokenPipe" not in err, err
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii") as f:
+            return f.read().split()[2] != "Z"  # a zombie has died
+    except FileNotFoundError:
+        return False
