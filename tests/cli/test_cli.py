@@ -34,6 +34,10 @@ RESULT_FILES = {
 }
 # explicit RK4 at a 5 ms step is far beyond the stability limit of the contact stiffnesses
 BLOW_UP = ["--set", SHORT, "--set", "solver.method=rk44", "--set", "solver.step=5 ms"]
+# a run with --set writes to <scenario>+<hash>/ (tests/cli/test_output_safety.py); these tests
+# name the folder as the scenario, to look at it in one place
+AS_BASELINE = ["--name", "rear_33kmh"]
+BLOW_UP += AS_BASELINE
 
 
 def console_script() -> str:
@@ -65,7 +69,7 @@ def tree(folder: Path) -> dict[str, bytes]:
 @pytest.fixture(scope="module")
 def success(tmp_path_factory: pytest.TempPathFactory):
     out = tmp_path_factory.mktemp("run")
-    args = ["run", str(REAR_33), "--out", str(out), "--set", SHORT]
+    args = ["run", str(REAR_33), "--out", str(out), "--set", SHORT, *AS_BASELINE]
     args += ["--set", "headrest.force=400 N", "--set", "headrest.mode=active"]
     with pytest.MonkeyPatch.context() as mp:
         mp.chdir(out)
@@ -103,7 +107,8 @@ def test_set_values_are_recorded_with_their_source(success) -> None:
 
 
 def test_quiet_prints_nothing(invoke, tmp_path: Path) -> None:
-    result = invoke("run", REAR_33, "--out", tmp_path / "out", "--set", SHORT, "--quiet")
+    args = ["--out", tmp_path / "out", "--set", SHORT, "--quiet", *AS_BASELINE]
+    result = invoke("run", REAR_33, *args)
     assert result.exit_code == 0, result.output
     assert result.output == ""
     assert (tmp_path / "out" / "rear_33kmh" / "run.json").is_file()
@@ -198,7 +203,7 @@ def test_refuses_to_replace_a_foreign_folder(invoke, tmp_path: Path) -> None:
     folder.mkdir(parents=True)
     (folder / "thesis.tex").write_text("precious", "utf-8")
     before = tree(tmp_path / "out")
-    result = invoke("run", REAR_33, "--out", tmp_path / "out", "--set", SHORT)
+    result = invoke("run", REAR_33, "--out", tmp_path / "out", "--set", SHORT, *AS_BASELINE)
     assert result.exit_code == 2, result.output
     line = error_line(result)
     assert str(folder) in line and "run.json" in line
@@ -316,7 +321,8 @@ def test_console_script_solver_blow_up(tmp_path: Path) -> None:
 
 
 def test_console_script_run(tmp_path: Path) -> None:
-    proc = _run(console_script(), "run", str(REAR_33), "--out", "o", "--set", SHORT, cwd=tmp_path)
+    args = ["--out", "o", "--set", SHORT, *AS_BASELINE]
+    proc = _run(console_script(), "run", str(REAR_33), *args, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert "Peak head acceleration" in proc.stdout
     assert proc.stderr == ""

@@ -17,7 +17,10 @@ SHORT = ["collision.duration=0.3 s"]
 def written(tmp_path_factory):
     out = tmp_path_factory.mktemp("api")
     result, files = crashlab.run(SCENARIOS / "rear_20kmh_active.yaml", out=out, overrides=SHORT)
-    return result, files, out / "rear_20kmh_active"
+    # overrides: the run has a folder of its own, <scenario>+<hash of the overrides>
+    (folder,) = out.iterdir()
+    assert folder.name.startswith("rear_20kmh_active+")
+    return result, files, folder
 
 
 def test_simulate_returns_time_histories_as_a_dataframe():

@@ -310,6 +310,7 @@ def test_run_json(result: RunResult, tmp_path: Path) -> None:
         "file": str(Path("scenarios/fake_rear.yaml")),
         "hash": "0123abcd",
         "collision_type": "rear",
+        "overrides": [],  # what --set changed: nothing here
     }
     assert info["complete"] is True and info["failure"] is None
     assert info["solver_stats"]["steps"] == 10000
