@@ -38,6 +38,7 @@ from crashlab.study.store import (
     Store,
     StudyLock,
     check_study_folder,
+    clean_stale_temp_files,
     move_previous_study,
 )
 
@@ -510,6 +511,7 @@ def execute(
         raise StudyError(f"cannot create the folder: {exc.strerror or exc}", file=folder) from None
     held = lock if lock is not None else StudyLock(folder).acquire()
     try:
+        clean_stale_temp_files(folder)  # half-written outputs of a killed study
         moved = _prepare_store(folder, resume=resume, overwrite=overwrite)
         with Store(folder / STORE_FILE) as store:
             store.set_meta("study", {"name": study.name, "file": str(study.file), "base": base})

@@ -20,6 +20,7 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import os
+import re
 import sqlite3
 import time
 from collections.abc import Iterator
@@ -269,6 +270,40 @@ def check_study_folder(folder: str | Path) -> None:
         "folder; nothing was changed: choose another --out (a new or empty folder)",
         file=folder,
     )
+
+
+_TEMP_FILE = re.compile(r"\.(?P<name>.+)\.tmp-[0-9a-f]{8}")
+
+
+def clean_stale_temp_files(folder: str | Path) -> list[Path]:
+    """Remove the temporary files a killed study left (``.<file>.tmp-<8 hex>``).
+
+    Call it with the folder's :class:`StudyLock` held: then no other crashlab study writes
+    there, and such a file is an abandoned half-written output of crashlab's. Only the names
+    crashlab writes are considered: the spreadsheets at the top, anything in ``histories/``
+    and ``plots/`` (folders a study folder holds only if crashlab made them).
+    """
+    folder = Path(folder)
+    removed: list[Path] = []
+    places = [(folder, {"sweep.xlsx", "study.xlsx"}), (folder / "histories", None)]
+    places.append((folder / "plots", None))
+    for place, names in places:
+        try:
+            entries = list(os.scandir(place))
+        except OSError:
+            continue
+        for entry in entries:
+            match = _TEMP_FILE.fullmatch(entry.name)
+            if match is None or not entry.is_file(follow_symlinks=False):
+                continue
+            if names is not None and match["name"] not in names:
+                continue
+            try:
+                os.unlink(entry.path)
+                removed.append(Path(entry.path))
+            except OSError:
+                pass
+    return removed
 
 
 def move_previous_study(folder: str | Path) -> Path | None:

@@ -175,3 +175,48 @@ def _alive(pid: int) -> bool:
             return f.read().split()[2] != "Z"  # a zombie has died
     except FileNotFoundError:
         return False
+
+
+STARTING = """
+import multiprocessing, sys, time
+
+def worker():
+    time.sleep(1.5)  # a Dask worker process starting up: it must not see the Ctrl-C
+    print("worker done", flush=True)
+
+if __name__ == "__main__":
+    from crashlab.study.runner import _workers_ignore_sigint  # (not in the spawned worker)
+
+    try:
+        with _workers_ignore_sigint():  # what LocalCluster(...) runs under
+            child = multiprocessing.get_context("spawn").Process(target=worker)
+            child.start()
+            print("starting", flush=True)
+            time.sleep(1.0)  # Ctrl-C arrives in here
+            print("started", flush=True)
+        print("not interrupted", flush=True)
+    except KeyboardInterrupt:
+        print("interrupted", flush=True)
+    child.join()
+"""
+
+
+def test_ctrl_c_while_a_cluster_starts_is_kept_not_lost(tmp_path: Path) -> None:
+    script = tmp_path / "starting.py"
+    script.write_text(STARTING, "utf-8")
+    proc = subprocess.Popen(
+        [sys.executable, str(script)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    assert proc.stdout is not None
+    assert proc.stdout.readline().strip() == "starting"
+    os.killpg(proc.pid, signal.SIGINT)  # a terminal's Ctrl-C: the whole process group
+    out, err = proc.communicate(timeout=30)
+    # the block finished (the cluster came up), then the Ctrl-C was raised, not lost; the
+    # worker process ignored it and finished without a traceback
+    assert out.split() == ["started", "interrupted", "worker", "done"], (out, err)
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
