@@ -110,7 +110,12 @@ def _claim(folder: Path) -> int | None:
     if fcntl is None:
         return None
     fd = os.open(folder / OWNER_FILE, os.O_CREAT | os.O_RDWR, 0o644)
-    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)  # fresh folder: nobody else has it
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)  # fresh folder: nobody else has it
+    except OSError:  # a file system without locks: leave the folder unclaimed (never cleaned)
+        os.close(fd)
+        (folder / OWNER_FILE).unlink(missing_ok=True)
+        return None
     os.write(fd, f"{os.getpid()}\n".encode())  # for a curious reader; the lock is what counts
     return fd
 

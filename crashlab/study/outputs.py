@@ -34,6 +34,7 @@ from crashlab.study.runner import (
     UNITS_KEY,
     Execution,
     _base_scenario,
+    base_hash,
     execute,
     load_history,
 )
@@ -486,6 +487,7 @@ def _execute(path: str | Path | Study, out: str | Path | None, options: dict[str
     study = path if isinstance(path, Study) else load_study(path)
     folder = Path(out) if out is not None else Path("results") / study.name
     check_study_folder(folder)  # before anything is created
+    base_hash(study)  # a bad base scenario stops here, before the folder exists (cached)
     folder.mkdir(parents=True, exist_ok=True)
     with StudyLock(folder) as lock:
         ex = execute(study, folder, lock=lock, **options)

@@ -216,7 +216,7 @@ class StudyLock:
             ) from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
+        except BlockingIOError:
             holder = os.pread(fd, 64, 0).decode("ascii", "replace").strip()
             os.close(fd)
             who = f" (process {holder})" if holder.isdigit() else ""
@@ -224,6 +224,13 @@ class StudyLock:
                 f"another crashlab study is running in this folder{who}; wait for it to "
                 "finish, or choose another --out",
                 file=self.folder,
+            ) from None
+        except OSError as exc:
+            os.close(fd)
+            raise StudyError(
+                f"cannot lock the study folder ({exc.strerror or exc}; a file system without "
+                "locks?): run the study in a folder on a local disk",
+                file=self.path,
             ) from None
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)  # who holds it, for the message above

@@ -186,6 +186,8 @@ def test_sweep_survives_a_fault_then_resumes(case: int, tmp_path: Path) -> None:
     again = execute(study, out, scheduler="serial", resume=True)
     after = _rows(store)
     _integrity(store)
+    # a half-written spreadsheet or history of the killed process is gone
+    assert [p.name for p in out.rglob(".*.tmp-*")] == []
     current = set(again.ids)
     assert {rid for rid in after if rid in current} == current  # every run of the design
     assert all(after[rid][0] == "ok" for rid in current)
