@@ -15,8 +15,10 @@ import multiprocessing.connection
 import os
 import signal
 import sys
+import threading
 import time
 import traceback
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -117,41 +119,72 @@ def write_results(
         File name -> final path (e.g. ``"results.xlsx" -> out_dir/results.xlsx``), in writing
         order, ``run.json`` last.
 
+    A partial result (``complete=False``) keeps every file that can be written; the ones that
+    cannot are listed in ``result.export_problems`` and in run.json (``export_problems``).
+
     Raises:
-        ExportError: a file or the folder could not be written; the previous folder is intact.
+        ExportError: a file (of a complete run) or the folder could not be written; the
+            previous folder is intact.
     """
     final = Path(out_dir)
     if plots_enabled is None:
         plots_enabled = bool(tables.scenario_value(result.scenario, "output.plots", True))
+    # A complete run is all or nothing: any failure leaves the previous folder untouched. A
+    # partial run (solver failure) keeps every file that can be written from it, and run.json
+    # says which could not.
+    strict = result.complete
+    result.export_problems = []
+
+    def attempt(label: str, write: Callable[[], Any]) -> Any:
+        if strict:
+            return write()
+        try:
+            return write()
+        except Exception as error:  # noqa: BLE001 - recorded in run.json, the rest goes on
+            result.export_problems.append(f"{label}: {type(error).__name__}: {error}")
+            return None
+
     started = time.perf_counter()
     with atomic_directory(final) as tmp:
         # plots in a second process while the tables are written
         worker = None
         if plots_enabled:
             worker = plot_worker if plot_worker is not None else PlotWorker()
-            worker.submit(result, tmp)
+            try:
+                worker.submit(result, tmp)
+            except Exception as error:
+                worker.close()
+                if strict:
+                    raise
+                result.export_problems.append(f"plots: {type(error).__name__}: {error}")
+                worker = None
         elif plot_worker is not None:
             plot_worker.close()
         try:
             # Module-attribute calls (not names imported above) so a monkeypatched writer is
             # the one used -- the atomicity tests rely on that.
             written = [
-                tables.write_scenario_yaml(result, tmp / SCENARIO_FILE),
-                tables.write_csv(result, tmp / CSV_FILE),
-                tables.write_xlsx(result, tmp / XLSX_FILE),
+                attempt(
+                    SCENARIO_FILE, lambda: tables.write_scenario_yaml(result, tmp / SCENARIO_FILE)
+                ),
+                attempt(CSV_FILE, lambda: tables.write_csv(result, tmp / CSV_FILE)),
+                attempt(XLSX_FILE, lambda: tables.write_xlsx(result, tmp / XLSX_FILE)),
             ]
             if tables.scenario_value(result.scenario, "output.isomme", True):
                 # the ISO/TS 13499 test other crash tools read: isomme/<name>.mme + Channel/
-                importlib.import_module("crashlab.export.isomme").write_result_isomme(
-                    result, tmp / ISOMME_FOLDER
-                )
-                written.append(tmp / ISOMME_FOLDER)
+                isomme = importlib.import_module("crashlab.export.isomme")
+                if attempt(
+                    ISOMME_FOLDER,
+                    lambda: isomme.write_result_isomme(result, tmp / ISOMME_FOLDER),
+                ) is not None:
+                    written.append(tmp / ISOMME_FOLDER)
         except BaseException:
             if worker is not None:
                 worker.close()
             raise
         if worker is not None:
-            written += worker.wait()
+            written += attempt("plots", worker.wait) or []
+        written = [p for p in written if p is not None]
         # run.json last: it lists the other files and marks the folder as crashlab results.
         result.wall_times["export"] = time.perf_counter() - started
         written.append(tables.write_run_json(result, tmp / RUN_FILE, [p.name for p in written]))
@@ -166,6 +199,32 @@ def _can_fork() -> bool:
         and not multiprocessing.current_process().daemon
         and os.environ.get("CRASHLAB_SERIAL_EXPORT", "") in ("", "0")
     )
+
+
+def _die_with_parent(parent: int) -> None:
+    """Linux: have the kernel SIGKILL this (forked) process when its parent dies.
+
+    Without it, a parent killed mid-run (``kill -9``) leaves the plot child drawing into a
+    folder nobody will use, and failing on the closed pipe with a traceback.
+    """
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        pr_set_pdeathsig = 1  # <linux/prctl.h>
+        libc.prctl(pr_set_pdeathsig, signal.SIGKILL)
+    except (OSError, AttributeError):  # pragma: no cover - no prctl: the EOF checks remain
+        return
+    if os.getppid() != parent:  # the parent died before prctl took effect
+        os._exit(0)
+
+
+def _reply(send: Any, message: tuple[str, Any]) -> None:
+    """Send ``message`` to the parent; a parent that is gone is not an error worth a trace."""
+    try:
+        send.send(message)
+    except (BrokenPipeError, ConnectionResetError, EOFError):
+        os._exit(0)
 
 
 def _write_plots(result: RunResult, folder: Path) -> list[Path]:
@@ -194,7 +253,14 @@ class PlotWorker:
         self._from_child, child_out = context.Pipe(duplex=False)
         self._process = context.Process(
             target=self._serve,
-            args=(child_in, child_out, (self._to_child, self._from_child)),
+            # the kernel's parent-death signal follows the forking *thread*: only the main
+            # thread lives as long as the process
+            args=(
+                child_in,
+                child_out,
+                (self._to_child, self._from_child),
+                threading.current_thread() is threading.main_thread(),
+            ),
             name="crashlab-plots",
             daemon=True,
         )
@@ -203,28 +269,38 @@ class PlotWorker:
         child_out.close()
 
     @staticmethod
-    def _serve(receive: Any, send: Any, parent_ends: tuple[Any, ...]) -> None:
+    def _serve(
+        receive: Any, send: Any, parent_ends: tuple[Any, ...], bind_to_parent: bool = True
+    ) -> None:
         # Ctrl-C is the parent's to handle: it stops this child with close()
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+        parent = os.getppid()
+        if bind_to_parent:
+            _die_with_parent(parent)
         for end in parent_ends:  # the fork copied them: close, or recv() never sees EOF
             end.close()
         try:
             importlib.import_module("crashlab.export.plots")  # the slow part, done ahead
             result, folder = receive.recv()
-        except EOFError:  # the parent had nothing to plot
+        except (EOFError, OSError):  # the parent had nothing to plot, or is gone
             return
         except BaseException:
-            send.send(("error", (None, traceback.format_exc())))
+            _reply(send, ("error", (None, traceback.format_exc())))
             return
         try:
-            send.send(("ok", [str(p) for p in _write_plots(result, Path(folder))]))
+            _reply(send, ("ok", [str(p) for p in _write_plots(result, Path(folder))]))
         except BaseException as error:  # everything goes back to the parent
+            if os.getppid() != parent:  # orphaned mid-plot: nobody to tell, leave quietly
+                return
             try:
-                send.send(("error", (error, traceback.format_exc())))
+                _reply(send, ("error", (error, traceback.format_exc())))
             except Exception:  # the exception itself does not pickle
-                send.send(("error", (None, traceback.format_exc())))
+                _reply(send, ("error", (None, traceback.format_exc())))
         finally:
-            send.close()
+            try:
+                send.close()
+            except OSError:
+                pass
 
     def submit(self, result: RunResult, folder: Path) -> None:
         """Start drawing ``result``'s PNGs into ``folder``."""
