@@ -11,6 +11,9 @@ from __future__ import annotations
 import difflib
 import hashlib
 import json
+import math
+import re
+import warnings
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,7 +26,14 @@ from crashlab.errors import ScenarioError
 from crashlab.scenario.schema import FIELDS, META_KEYS, SCHEMA, SECTIONS, Field, node_at
 from crashlab.scenario.schema import consistency_problems as _consistency_problems
 from crashlab.scenario.units import parse_quantity
+from crashlab.scenario.yamlsafe import YamlProblem, load_yaml, read_yaml_file, short_repr
 
+
+class ImplausibleValueWarning(UserWarning):
+    """A value the model accepts but that is unlikely to be meant (a 100 t car)."""
+
+
+DEFAULT_ORIGIN = "crashlab default"
 OVERRIDE_FILE = "--set"
 OVERRIDE_SOURCE = "command line (--set)"
 _LEAF_KEYS = ("value", "source")
@@ -56,6 +66,13 @@ class _Raw:
     value: Any
     source: str
     origin: str
+
+
+_DEFAULTS: dict[str, _Raw] = {
+    p: _Raw(spec.default, DEFAULT_ORIGIN, DEFAULT_ORIGIN)
+    for p, spec in FIELDS.items()
+    if spec.default is not None
+}
 
 
 # --------------------------------------------------------------------------------------------
@@ -107,46 +124,18 @@ def _unknown(path: str, file: str) -> ScenarioError:
 # Reading files
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """SafeLoader that rejects duplicate keys (safe_load silently keeps the last one)."""
-
-
-def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> Any:
-    seen: set[Any] = set()
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if key in seen:
-            raise yaml.constructor.ConstructorError(
-                None, None, f"duplicate key '{key}'", key_node.start_mark
-            )
-        seen.add(key)
-    return loader.construct_mapping(node, deep=deep)
-
-
-_UniqueKeyLoader.add_constructor(
-    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
-    _construct_mapping,  # type: ignore[arg-type]
-)
-
-
 def _read_yaml(path: Path) -> dict[str, Any]:
     """Parse one file; every failure is a ScenarioError naming the file (and line)."""
     if not path.exists():
         raise ScenarioError("scenario file not found", file=path)
+    if not path.is_file():
+        raise ScenarioError("not a file, expected a scenario YAML file", file=path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-        raise ScenarioError(f"cannot read file: {reason}", file=path) from None
-    try:
-        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = exc.problem or exc.context or "syntax error"
-        raise ScenarioError(f"invalid YAML{where}: {problem}", file=path) from None
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"invalid YAML: {exc}", file=path) from None
+        data = read_yaml_file(path)
+    except OSError as exc:
+        raise ScenarioError(f"cannot read file: {exc.strerror or exc}", file=path) from None
+    except YamlProblem as exc:
+        raise ScenarioError(str(exc), file=path) from None
     if data is None:
         return {}
     if not isinstance(data, dict):
@@ -171,7 +160,7 @@ def _collect(
                 continue
             if not isinstance(val, dict):
                 raise ScenarioError(
-                    f"expected a section with keys {', '.join(spec)}, got {val!r}",
+                    f"expected a section with keys {', '.join(spec)}, got {short_repr(val)}",
                     file=label,
                     field=path,
                 )
@@ -199,11 +188,27 @@ def _collect(
                 source = f"scenario {label}"
             elif not isinstance(source, str):
                 raise ScenarioError(
-                    f"source must be text, got {source!r}", file=label, field=f"{path}.source"
+                    f"source must be text, got {short_repr(source)}",
+                    file=label,
+                    field=f"{path}.source",
                 )
             out[path] = _Raw(val["value"], source, label)
         else:
             out[path] = _Raw(val, f"scenario {label}", label)
+        _check_text(out[path].value, label, path)
+
+
+_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f]")
+
+
+def _check_text(value: Any, label: str, path: str) -> None:
+    """Text with a NUL or another control character is refused (paths and names break)."""
+    if isinstance(value, str) and _CONTROL.search(value):
+        raise ScenarioError(
+            "contains a control character (NUL, escape, ...); expected plain text",
+            file=label,
+            field=path,
+        )
 
 
 def _load_chain(path: Path, stack: tuple[Path, ...]) -> tuple[dict[str, _Raw], dict[str, Any]]:
@@ -217,7 +222,8 @@ def _load_chain(path: Path, stack: tuple[Path, ...]) -> tuple[dict[str, _Raw], d
     meta = {k: data.pop(k) for k in META_KEYS if k in data}
     for key in ("name", "description", "extends"):
         if key in meta and meta[key] is not None and not isinstance(meta[key], str):
-            raise ScenarioError(f"must be text, got {meta[key]!r}", file=label, field=key)
+            raise ScenarioError(f"must be text, got {short_repr(meta[key])}", file=label, field=key)
+        _check_text(meta.get(key), label, key)
     own: dict[str, _Raw] = {}
     _collect(data, SCHEMA, "", label, own)
     for key, raw in own.items():
@@ -229,13 +235,22 @@ def _load_chain(path: Path, stack: tuple[Path, ...]) -> tuple[dict[str, _Raw], d
     extends = meta.get("extends")
     if extends:
         parent = path.parent / extends
-        if not parent.exists():
+        if not parent.is_file():
+            what = "is not a file" if parent.exists() else "not found"
             raise ScenarioError(
-                f"base scenario '{extends}' not found (looked for {parent})",
+                f"base scenario '{extends}' {what} (looked for {parent})",
                 file=label,
                 field="extends",
             )
-        merged, _ = _load_chain(parent, (*stack, resolved))
+        try:
+            merged, _ = _load_chain(parent, (*stack, resolved))
+        except ScenarioError as exc:
+            if exc.field is not None or exc.file != str(parent):
+                raise
+            # the base itself is unreadable: say which file named it
+            raise ScenarioError(
+                f"base scenario '{extends}': {exc.detail}", file=label, field="extends"
+            ) from None
     merged.update(own)  # the scenario's own leaves win over its base
     return merged, meta
 
@@ -278,6 +293,7 @@ def _apply_overrides(
 ) -> tuple[dict[str, _Raw], dict[str, Any]]:
     raw, meta = dict(raw), dict(meta)
     for path, value in _override_pairs(overrides):
+        _check_text(value, OVERRIDE_FILE, path)
         if path in FIELDS:
             raw[path] = _Raw(value, OVERRIDE_SOURCE, OVERRIDE_FILE)
         elif path in ("name", "description"):
@@ -315,22 +331,22 @@ def _parse_leaf(path: str, spec: Field, raw: _Raw) -> Parameter:
         if isinstance(val, str) and val.strip().lower() in _TRUE | _FALSE:
             val = val.strip().lower() in _TRUE
         if not isinstance(val, bool):
-            raise fail(f"expected true or false, got {val!r}")
+            raise fail(f"expected true or false, got {short_repr(val)}")
         return Parameter(path, val, "", "true" if val else "false", raw.source)
     if spec.kind == "enum":
         text = val.strip() if isinstance(val, str) else val
         if text not in spec.choices:
             close = difflib.get_close_matches(str(text), spec.choices, n=1, cutoff=0.6)
             hint = f"; did you mean '{close[0]}'?" if close else ""
-            raise fail(f"expected one of {', '.join(spec.choices)}, got {val!r}{hint}")
+            raise fail(f"expected one of {', '.join(spec.choices)}, got {short_repr(val)}{hint}")
         return Parameter(path, text, "", text, raw.source)
     if spec.kind == "number":
         if isinstance(val, bool):
-            raise fail(f"expected a number, got {val!r}")
+            raise fail(f"expected a number, got {short_repr(val)}")
         number = parse_quantity(val, "", file=file, field=path)
         problem = spec.bound_problem(number)
         if problem:
-            raise fail(f"{problem}, got {val!r}")
+            raise fail(f"{problem}, got {short_repr(val)}")
         # written as the number it is, so 60 and 60.0 (a round trip) read the same
         return Parameter(path, number, "", repr(float(number)), raw.source)
     if spec.kind == "floats":
@@ -338,29 +354,35 @@ def _parse_leaf(path: str, spec: Field, raw: _Raw) -> Parameter:
         if isinstance(items, str):  # from --set: "[0, 0.05]" or "0, 0.05"
             text = items.strip()
             try:
-                items = yaml.safe_load(text if text.startswith("[") else f"[{text}]")
-            except yaml.YAMLError:
-                raise fail(f"expected a list of times, e.g. [0.0, 0.05], got {val!r}") from None
+                items = load_yaml(text if text.startswith("[") else f"[{text}]")
+            except YamlProblem:
+                raise fail(
+                    f"expected a list of times, e.g. [0.0, 0.05], got {short_repr(val)}"
+                ) from None
         if not isinstance(items, list):
-            raise fail(f"expected a list of times, e.g. [0.0, 0.05], got {val!r}")
+            raise fail(f"expected a list of times, e.g. [0.0, 0.05], got {short_repr(val)}")
         values: list[float] = []
         for i, item in enumerate(items):
             item_path = f"{path}[{i}]"
             if isinstance(item, bool):
-                raise ScenarioError(f"expected a number, got {item!r}", file=file, field=item_path)
+                raise ScenarioError(
+                    f"expected a number, got {short_repr(item)}", file=file, field=item_path
+                )
             if isinstance(item, (int, float)):
                 x = parse_quantity(item, "", file=file, field=item_path)  # bare: in spec.unit
             else:
                 x = parse_quantity(item, spec.unit, file=file, field=item_path)
             problem = spec.bound_problem(x)
             if problem:
-                raise ScenarioError(f"{problem}, got {item!r}", file=file, field=item_path)
+                raise ScenarioError(
+                    f"{problem}, got {short_repr(item)}", file=file, field=item_path
+                )
             values.append(x)
         given = yaml.safe_dump(items, default_flow_style=True).strip()
         return Parameter(path, values, spec.unit, given, raw.source)
     # string
     if not isinstance(val, str):
-        raise fail(f"expected text, got {val!r}")
+        raise fail(f"expected text, got {short_repr(val)}")
     if path.endswith("_file") and val.strip():
         # relative to the scenario file that names it (see _load_chain); from --set: to the
         # working directory
@@ -369,6 +391,65 @@ def _parse_leaf(path: str, spec: Field, raw: _Raw) -> Parameter:
             raise fail(f"file not found: {located}")
         return Parameter(path, str(located), "", str(located), raw.source)
     return Parameter(path, val, "", val, raw.source)
+
+
+MAX_PULSE_FILE_BYTES = 10_000_000  # a 10 kHz pulse of 1 s is about 200 kB
+
+
+def _check_pulse_table(params: dict[str, Parameter], raw: dict[str, _Raw]) -> None:
+    """The sled pulse CSV and its units, checked at load time so that an error names the
+    field; the file's text is never quoted (it may be any file the user pointed at)."""
+    for p, expected in (("sled.pulse_time_unit", "s"), ("sled.pulse_acceleration_unit", "m/s^2")):
+        unit = str(params[p].value).strip()
+        value = parse_quantity(f"1 {unit}", expected, file=raw[p].origin, field=p)
+        if value <= 0 or not math.isfinite(1.0 / value) or value > 1e12:
+            raise ScenarioError(
+                f"expected a unit of {expected} of a usable size, got '{unit}'",
+                file=raw[p].origin,
+                field=p,
+            )
+    field, origin = "sled.pulse_file", raw["sled.pulse_file"].origin
+    path = Path(str(params[field].value))
+
+    def fail(problem: str) -> ScenarioError:
+        return ScenarioError(f"{path}: {problem}", file=origin, field=field)
+
+    try:
+        size = path.stat().st_size
+        if size > MAX_PULSE_FILE_BYTES:
+            raise fail(f"{size / 1e6:.0f} MB is too large for a pulse table (at most 10 MB)")
+        data = path.read_bytes()
+    except OSError as exc:
+        raise fail(f"cannot read: {exc.strerror or type(exc).__name__}") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise fail("not a UTF-8 text file; expected a CSV of time and acceleration") from None
+    if "\x00" in text:
+        raise fail("not a text file; expected a CSV of time and acceleration")
+    rows, header_seen = 0, False
+    for number, line in enumerate(text.splitlines(), start=1):
+        cells = [c.strip() for c in line.split(",")]
+        if not any(cells) or cells[0].startswith("#"):
+            continue
+        try:
+            values = [float(c) for c in cells if c]
+        except ValueError:
+            if not header_seen and not rows:
+                header_seen = True
+                continue
+            raise fail(
+                f"line {number} is not two numbers (time, acceleration); is this a pulse CSV?"
+            ) from None
+        if len(values) != 2 or not all(math.isfinite(v) for v in values):
+            raise fail(f"line {number}: expected two finite numbers (time, acceleration)")
+        rows += 1
+    if rows < 2:
+        raise fail("expected at least two rows of time, acceleration")
+
+
+# fields whose consistency messages also concern another field
+_RELATED = {"solver.step": ("collision.duration",), "output.sample_rate": ("collision.duration",)}
 
 
 def _build(
@@ -385,6 +466,10 @@ def _build(
     Leaves that are the very ones of the already validated ``parsed`` scenario keep its
     Parameters: parsing every leaf with pint costs 10-30 ms, 2-6% of a run in a sweep.
     """
+    raw = dict(raw)
+    for p, spec in FIELDS.items():
+        if p not in raw and spec.default is not None:
+            raw[p] = _DEFAULTS[p]
     missing = [p for p in FIELDS if p not in raw]
     if missing:
         more = missing[1:]
@@ -409,7 +494,24 @@ def _build(
     )
     if problems:
         path, message = problems[0]
+        # a limit on duration / step: blame the one that was overridden, if one was
+        for other in _RELATED.get(path, ()):
+            if raw[other].origin == OVERRIDE_FILE and raw[path].origin != OVERRIDE_FILE:
+                path = other
         raise ScenarioError(message, file=raw[path].origin, field=path)
+    if params["collision.type"].value == "sled" and params["sled.pulse"].value == "table":
+        for p in ("sled.pulse_file", "sled.pulse_time_unit", "sled.pulse_acceleration_unit"):
+            if known.get(p) is not raw[p]:
+                _check_pulse_table(params, raw)
+                break
+    for p, x in params.items():
+        problem = FIELDS[p].plausibility_problem(x.value) if FIELDS[p].plausible else None
+        if problem and known.get(p) is not raw[p]:  # once per value, not once per sweep run
+            warnings.warn(
+                f"{raw[p].origin}: field '{p}' {problem}, got '{x.given}'",
+                ImplausibleValueWarning,
+                stacklevel=3,
+            )
     name = meta.get("name") or stem
     description = meta.get("description") or ""
     return Scenario(name=name, file=file, description=description, parameters=params, _raw=raw)
@@ -541,7 +643,12 @@ class Scenario:
 
     def hash(self) -> str:
         """sha256 hex of the SI values (not name, description, sources or written text)."""
-        canon = {p: _canonical(x.value) for p, x in sorted(self.parameters.items())}
+        canon = {
+            p: _canonical(x.value)
+            for p, x in sorted(self.parameters.items())
+            # a limit left at its default is not part of the physics: runs keep their hash
+            if not (FIELDS[p].default is not None and x.given == repr(float(FIELDS[p].default)))
+        }
         text = json.dumps(canon, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode("utf-8")).hexdigest()
 

@@ -32,6 +32,21 @@ class Field:
     hi: float | None = None
     hi_open: bool = False
     limits: str = ""
+    # (low, high) SI: outside it the model still runs but the value is unlikely to be meant
+    # (a warning); lo/hi are where the model stops meaning anything (an error)
+    plausible: tuple[float, float] | None = None
+    # a field with a default may be left out of every file (crashlab's limits on work)
+    default: str | None = None
+
+    def plausibility_problem(self, value: float) -> str | None:
+        """Message if ``value`` (SI) is outside the plausible range, else None."""
+        if self.plausible is None:
+            return None
+        lo, hi = self.plausible
+        if lo <= value <= hi:
+            return None
+        u = f" {self.unit}" if self.unit else ""
+        return f"is outside the plausible range {lo:g}{u} to {hi:g}{u}"
 
     def bound_problem(self, value: float) -> str | None:
         """Message if ``value`` (SI) is outside the bounds, else None."""
@@ -42,6 +57,8 @@ class Field:
             return None
         if self.limits:
             return f"must be {self.limits}"
+        if bad_lo and value <= 0 and self.lo is not None and self.lo > 0:
+            return "must be positive (> 0)"
         if self.lo is not None and self.hi is not None:
             return f"must be between {self.lo:g}{u} and {self.hi:g}{u}"
         if bad_lo:
@@ -66,6 +83,21 @@ def nonneg(unit: str) -> Field:
     return q(unit, 0.0, False)
 
 
+def mass(lo: float, plausible: tuple[float, float]) -> Field:
+    """A mass [kg]: refused below ``lo`` (the model's stiffnesses then mean nothing), warned
+    about outside ``plausible``."""
+    return Field("quantity", unit="kg", lo=lo, hi=1e6, plausible=plausible)
+
+
+# 300 km/h: beyond any road crash the contact laws and occupant model were set up for;
+# above 150 km/h a warning (the paper's cases are 20-40 km/h)
+_SPEED_MAX = 300 / 3.6
+_SPEED_PLAUSIBLE = (0.0, 150 / 3.6)
+# crashlab's limits on work, checked before the solve (raise them on purpose)
+DEFAULT_MAX_STEPS = 200_000
+DEFAULT_MAX_SAMPLES = 200_000
+
+
 def enum(*choices: str) -> Field:
     """One of ``choices`` (text, case-sensitive)."""
     return Field("enum", choices=choices)
@@ -88,10 +120,10 @@ def _brake() -> dict[str, Field]:
 SCHEMA: dict[str, Any] = {
     "collision": {
         "type": enum("frontal", "rear", "sled"),
-        "striker_speed": pos("m/s"),
-        "struck_speed": nonneg("m/s"),
-        "contact_time": nonneg("s"),
-        "duration": pos("s"),
+        "striker_speed": q("m/s", 0.0, True, hi=_SPEED_MAX, plausible=_SPEED_PLAUSIBLE),
+        "struck_speed": q("m/s", 0.0, hi=_SPEED_MAX, plausible=_SPEED_PLAUSIBLE),
+        "contact_time": q("s", 0.0, plausible=(0.0, 1.0)),
+        "duration": q("s", 0.0, True, plausible=(0.0, 10.0)),
     },
     "sled": {
         # collision.type: sled. Vehicle 1 follows this acceleration pulse; no striker.
@@ -123,10 +155,10 @@ SCHEMA: dict[str, Any] = {
         "pitch_radius_of_gyration": pos("m"),
         "caster_angle": q("rad", -45 * _DEG, hi=45 * _DEG, limits="between -45 deg and 45 deg"),
     },
-    "vehicle_1": {"mass": pos("kg"), "brake": _brake()},
-    "vehicle_2": {"mass": pos("kg"), "brake": _brake()},
+    "vehicle_1": {"mass": mass(10.0, (300.0, 40_000.0)), "brake": _brake()},
+    "vehicle_2": {"mass": mass(10.0, (300.0, 40_000.0)), "brake": _brake()},
     "wheels": {
-        "mass": pos("kg"),
+        "mass": mass(0.1, (2.0, 200.0)),
         "suspension_stiffness": pos("N/m"),
         "suspension_damping": nonneg("N*s/m"),
         "road_stiffness": pos("N/m"),
@@ -161,10 +193,10 @@ SCHEMA: dict[str, Any] = {
         "airbag_x": q("m"),
     },
     "occupant": {
-        "lower_body_mass": pos("kg"),
-        "upper_body_mass": pos("kg"),
-        "vertebra_mass": pos("kg"),
-        "head_mass": pos("kg"),
+        "lower_body_mass": mass(0.1, (5.0, 100.0)),
+        "upper_body_mass": mass(0.1, (5.0, 150.0)),
+        "vertebra_mass": mass(1e-3, (0.02, 2.0)),
+        "head_mass": mass(0.1, (1.0, 15.0)),
         "lower_body_inertia": pos("kg*m^2"),
         "upper_body_inertia": pos("kg*m^2"),
         "vertebra_inertia": pos("kg*m^2"),
@@ -235,6 +267,8 @@ SCHEMA: dict[str, Any] = {
     "solver": {
         "method": enum("generalized_alpha", "trapezoidal", "ode23", "rk33", "rk44", "dopri5"),
         "step": pos("s"),
+        # collision.duration / step may not exceed this (a 1 ns step would run for days)
+        "max_steps": Field("number", lo=1.0, default=str(DEFAULT_MAX_STEPS)),
         "spectral_radius": Field("number", lo=0.0, hi=1.0),
         "relative_tolerance": Field("number", lo=0.0, lo_open=True),
         "absolute_tolerance": Field("number", lo=0.0, lo_open=True),
@@ -243,6 +277,8 @@ SCHEMA: dict[str, Any] = {
     "output": {
         "sample_rate": pos("Hz"),
         "spreadsheet_sample_rate": pos("Hz"),
+        # samples per output column (sample_rate * duration): a 1 GHz rate needs 20 GB
+        "max_samples": Field("number", lo=1.0, default=str(DEFAULT_MAX_SAMPLES)),
         "plots": BOOL,
         "isomme": BOOL,
         # Times [s]: bare numbers are seconds, or "<number> <unit>" strings per item.
@@ -356,6 +392,23 @@ def consistency_problems(
         "output.spreadsheet_sample_rate",
         f"spreadsheet_sample_rate ({g['output.spreadsheet_sample_rate']}) must not exceed "
         f"output.sample_rate ({g['output.sample_rate']})",
+    )
+    steps = duration / v["solver.step"]
+    need(
+        steps <= v["solver.max_steps"],
+        "solver.step",
+        f"collision.duration ({g['collision.duration']}) at a step of {g['solver.step']} is "
+        f"{steps:.3g} steps, more than solver.max_steps ({v['solver.max_steps']:.0f}); "
+        "use a longer step or a shorter duration, or raise solver.max_steps to run it on purpose",
+    )
+    samples = duration * v["output.sample_rate"]
+    need(
+        samples <= v["output.max_samples"],
+        "output.sample_rate",
+        f"{g['output.sample_rate']} over collision.duration ({g['collision.duration']}) is "
+        f"{samples:.3g} samples per output column, more than output.max_samples "
+        f"({v['output.max_samples']:.0f}); lower the rate, or raise output.max_samples to write "
+        "them on purpose",
     )
     late = [t for t in v["output.kinematics_times"] if t > duration]
     need(

@@ -20,6 +20,7 @@ from pathlib import Path
 import pint
 
 from crashlab.errors import ScenarioError
+from crashlab.scenario.yamlsafe import short_repr
 
 ureg = pint.UnitRegistry()
 
@@ -47,6 +48,14 @@ EXAMPLES: dict[str, str] = {
 _GRAVITY_TOKEN = re.compile(r"(?<![A-Za-z_])(?:g|g0|g_n|g_0)(?![A-Za-z_0-9])")
 _STARTS_WITH_NUMBER = re.compile(r"^[+-]?(?:\d|\.\d)")
 _ACCELERATION = ureg.Unit("m/s^2").dimensionality
+
+# pint evaluates its input as arithmetic: "9**9**9" or a number of 100,000 digits would run
+# for hours before any unit is looked at. Quantities a person writes are short, their
+# numbers have few digits, and a power raises a unit to a small plain exponent ("m/s^2").
+MAX_QUANTITY_CHARS = 100
+_LONG_DIGITS = re.compile(r"\d{31,}")
+_POWER = re.compile(r"(\*\*|\^)\s*")
+_SMALL_EXPONENT = re.compile(r"[+-]?\d{1,2}(?:\.\d{1,3})?(?![\d.])\s*(?!\*\*|\^)")
 
 
 def _angle_exponent(items: object) -> float:
@@ -77,14 +86,24 @@ def parse_quantity(
     """
     expect = _expectation(expected_unit, example)
     if isinstance(text, bool) or not isinstance(text, (str, int, float)):
-        raise ScenarioError(f"{expect}, got {text!r}", file=file, field=field)
+        raise ScenarioError(f"{expect}, got {short_repr(text)}", file=file, field=field)
     if isinstance(text, (int, float)):
         if expected_unit:
             raise ScenarioError(f"missing unit: {expect}, got '{text}'", file=file, field=field)
-        return _finite(float(text), text, file, field)
+        try:
+            number = float(text)
+        except OverflowError:  # an int of hundreds of digits
+            raise ScenarioError(
+                f"value must be finite, got an integer of about {int(text.bit_length() * 0.30103)} "
+                "digits",
+                file=file,
+                field=field,
+            ) from None
+        return _finite(number, text, file, field)
     s = text.strip()
     if not s:
         raise ScenarioError(f"empty value: {expect}", file=file, field=field)
+    _check_bounded(s, expect, file, field)
     try:
         bare = float(s)
     except ValueError:
@@ -94,7 +113,8 @@ def parse_quantity(
             raise ScenarioError(f"missing unit: {expect}, got '{s}'", file=file, field=field)
         return _finite(bare, s, file, field)
     if not _STARTS_WITH_NUMBER.match(s):
-        raise ScenarioError(f"missing number: {expect}, got '{s}'", file=file, field=field)
+        shown = s if len(s) <= MAX_QUANTITY_CHARS else f"{s[:40]}..."
+        raise ScenarioError(f"missing number: {expect}, got '{shown}'", file=file, field=field)
 
     target = ureg.Unit(expected_unit) if expected_unit else ureg.dimensionless
     expr = s
@@ -134,7 +154,34 @@ def parse_quantity(
     return _finite(value, s, file, field)
 
 
+def _check_bounded(s: str, expect: str, file: str | Path | None, field: str | None) -> None:
+    """Refuse text that pint would take unbounded time or memory to evaluate."""
+    if len(s) > MAX_QUANTITY_CHARS:
+        raise ScenarioError(
+            f"{len(s)} characters is too long for a quantity (at most {MAX_QUANTITY_CHARS}); "
+            f"{expect}",
+            file=file,
+            field=field,
+        )
+    if _LONG_DIGITS.search(s):
+        raise ScenarioError(
+            f"a number of more than 30 digits in '{s[:40]}...'; write it with an exponent "
+            f"(e.g. 1.5e40); {expect}",
+            file=file,
+            field=field,
+        )
+    for power in _POWER.finditer(s):
+        if not _SMALL_EXPONENT.match(s, power.end()):
+            raise ScenarioError(
+                f"cannot read '{s}': a power (** or ^) must be a small plain number, as in "
+                f"'m/s^2'; {expect}",
+                file=file,
+                field=field,
+            )
+
+
 def _finite(value: float, text: object, file: str | Path | None, field: str | None) -> float:
     if not math.isfinite(value):
-        raise ScenarioError(f"value must be finite, got '{text}'", file=file, field=field)
+        shown = str(text) if len(str(text)) <= 40 else f"{str(text)[:40]}..."
+        raise ScenarioError(f"value must be finite, got '{shown}'", file=file, field=field)
     return value
