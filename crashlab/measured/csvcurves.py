@@ -43,6 +43,13 @@ class CsvOptions:
 
 
 def _decode(data: bytes, encoding: str | None, path: Path) -> str:
+    if b"\x00" in data and not (encoding or "").lower().startswith("utf-16"):
+        what = "UTF-16 text" if data[:2] in (b"\xff\xfe", b"\xfe\xff") else "binary data"
+        raise MeasuredDataError(
+            f"not a CSV text file (it holds {what}); save it as UTF-8, or set "
+            "csv: {encoding: utf-16}",
+            file=path,
+        )
     if encoding:
         try:
             return data.decode(encoding)
@@ -68,6 +75,9 @@ def detect_delimiter(header_line: str, decimal: str) -> str:
     return best if counts[best] else ","
 
 
+MAX_FILE_BYTES = 200_000_000  # 20 channels of 10 s at 100 kHz are about 200 MB of text
+
+
 def read_csv_table(
     path: str | os.PathLike[str], options: CsvOptions = CsvOptions()
 ) -> pd.DataFrame:
@@ -83,6 +93,13 @@ def read_csv_table(
             f"decimal must be '.' or ',', got {options.decimal!r}", file=p, field="csv.decimal"
         )
     try:
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise MeasuredDataError(
+                f"{size / 1e6:.0f} MB is larger than a curve file crashlab reads "
+                f"({MAX_FILE_BYTES / 1e6:.0f} MB); decimate or split it",
+                file=p,
+            )
         data = p.read_bytes()
     except FileNotFoundError:
         raise MeasuredDataError("curve file not found", file=p) from None
@@ -164,7 +181,9 @@ def column_values(
     else:
         name = str(column).strip()
         if name not in frame.columns:
-            listed = ", ".join(f"'{c}'" for c in frame.columns)
+            listed = ", ".join(f"'{str(c)[:40]}'" for c in frame.columns[:20])
+            if frame.shape[1] > 20:
+                listed += f" and {frame.shape[1] - 20} more"
             raise MeasuredDataError(
                 f"no column '{name}' (columns: {listed})", file=path, field=field
             )

@@ -149,11 +149,40 @@ def decode(data: bytes) -> str:
         return data.decode("latin-1")
 
 
+MAX_FILE_BYTES = 200_000_000  # one channel of 10 s at 1 MHz is about 100 MB of text
+
+
 def _read_text(path: Path) -> str:
+    """The file's text; a file that is not text (binary, UTF-16) is refused unquoted."""
     try:
-        return decode(path.read_bytes())
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise MeasuredDataError(
+                f"{size / 1e6:.0f} MB is larger than an ISO-MME file crashlab reads "
+                f"({MAX_FILE_BYTES / 1e6:.0f} MB)",
+                file=path,
+            )
+        data = path.read_bytes()
     except OSError as exc:
         raise MeasuredDataError(f"cannot read the file: {exc.strerror or exc}", file=path) from None
+    if b"\x00" in data:
+        what = "UTF-16 text" if data[:2] in (b"\xff\xfe", b"\xfe\xff") else "binary data"
+        raise MeasuredDataError(
+            f"not an ISO-MME text file (it holds {what}); ISO-MME files are 8-bit text "
+            "(save it as UTF-8 or Windows-1252)",
+            file=path,
+        )
+    return decode(data)
+
+
+def _check_header(header: Mapping[str, str], data_lines: Sequence[str], path: Path) -> None:
+    """An ISO-MME header is ``key :value`` lines; garbage before any of them is refused."""
+    if not header:
+        raise MeasuredDataError(
+            "not an ISO-MME header: the file must start with 'key :value' lines "
+            "(e.g. 'Data format edition number :1.6')",
+            file=path,
+        )
 
 
 def _split_line(line: str) -> tuple[str, str] | None:
@@ -224,7 +253,7 @@ def parse_values(lines: Sequence[str], file: Path) -> np.ndarray:
             out.append(float(text))
         except ValueError:
             raise MeasuredDataError(
-                f"data value {len(out) + 1} is not a number: '{text}'", file=file
+                f"data value {len(out) + 1} is not a number: '{text[:40]}'", file=file
             ) from None
     return np.asarray(out, dtype=float)
 
@@ -309,6 +338,7 @@ def _index_entries(chn_info: Mapping[str, str], chn: Path) -> list[tuple[int, st
 
 def _read_channel(path: Path, number: int, parse_data: bool) -> IsoMmeChannel:
     header, comments, data_lines = parse_header(_read_text(path))
+    _check_header(header, data_lines, path)
     code = header.get("Channel code", "").strip()
     if not code:
         raise MeasuredDataError("missing 'Channel code'", file=path, field="Channel code")
@@ -401,10 +431,12 @@ def read_isomme(path: str | os.PathLike[str], codes: Iterable[str] | None = None
             not equal to the values present, an unresolvable time reference, unknown code.
     """
     mme = find_mme(path)
-    info, comments, _ = parse_header(_read_text(mme))
+    info, comments, rest = parse_header(_read_text(mme))
+    _check_header(info, rest, mme)
     channel_folder = _channel_folder(mme)
     chn = _chn_file(mme, channel_folder)
-    chn_info, _, _ = parse_header(_read_text(chn))
+    chn_info, _, rest = parse_header(_read_text(chn))
+    _check_header(chn_info, rest, chn)
     entries = _index_entries(chn_info, chn)
 
     files: list[tuple[int, Path]] = []

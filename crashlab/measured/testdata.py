@@ -63,14 +63,21 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from crashlab.errors import MeasuredDataError, ScenarioError
 from crashlab.measured import csvcurves, isomme
+from crashlab.scenario.loader import Override
 from crashlab.scenario.units import parse_quantity
+from crashlab.scenario.yamlsafe import YamlProblem, read_yaml_file, short_repr
 
 METADATA_FILE = "test.yaml"
 TIME_ZERO_MODES = ("first_contact", "offset", "search")
+MAX_SEARCH_WINDOW = 1.0  # [s]
+MAX_OFFSET = 1000.0  # [s]
+# SI magnitudes beyond any crash measurement (1e8 g, a giganewton): an overflow in waiting
+MAX_ABS_VALUE = 1e9
+TIME_UNIT_RANGE = (1e-9, 1e4)  # [s per unit]: ns to hours-and-more
+MIN_SAMPLE_INTERVAL = 1e-8  # [s]: 100 MHz
 SAMPLE_RATE_RTOL = 0.01  # a stated 10 kHz passes data at 9.9-10.1 kHz (rounded intervals)
 CHANNEL_KEYS = {
     "file",
@@ -237,7 +244,7 @@ def normalize_filter_class(value: Any, *, file: Path | str, field: str) -> str |
         return f"CFC{int(number)}"
     raise MeasuredDataError(
         f"expected a filter class CFC60, CFC180, CFC600, CFC1000 (or A-D, unfiltered), "
-        f"got {value!r}",
+        f"got {short_repr(value)}",
         file=file,
         field=field,
     )
@@ -261,7 +268,9 @@ def _mapping(value: Any, *, file: Path, field: str) -> dict:
     if value is None:
         return {}
     if not isinstance(value, Mapping):
-        raise MeasuredDataError(f"expected a mapping, got {value!r}", file=file, field=field)
+        raise MeasuredDataError(
+            f"expected a mapping, got {short_repr(value)}", file=file, field=field
+        )
     return dict(value)
 
 
@@ -282,7 +291,7 @@ def _time_zero(raw: Any, file: Path) -> dict:
     mode = spec.get("mode", "first_contact")
     if mode not in TIME_ZERO_MODES:
         raise MeasuredDataError(
-            f"expected one of {', '.join(TIME_ZERO_MODES)}, got {mode!r}",
+            f"expected one of {', '.join(TIME_ZERO_MODES)}, got {short_repr(mode)}",
             file=file,
             field="time_zero.mode",
         )
@@ -296,6 +305,19 @@ def _time_zero(raw: Any, file: Path) -> dict:
             file=file,
             field="time_zero.search_window",
         )
+    if window > MAX_SEARCH_WINDOW:
+        raise MeasuredDataError(
+            f"at most {MAX_SEARCH_WINDOW:g} s, got {window:g} s: a crash is over within a "
+            "second, so a larger shift means time zero is wrong; state time_zero.offset",
+            file=file,
+            field="time_zero.search_window",
+        )
+    if abs(offset) > MAX_OFFSET:
+        raise MeasuredDataError(
+            f"at most {MAX_OFFSET:g} s either way, got {offset:g} s",
+            file=file,
+            field="time_zero.offset",
+        )
     return {"mode": mode, "offset": offset, "search_window": window}
 
 
@@ -305,7 +327,7 @@ def _csv_options(raw: Mapping[str, Any], file: Path, field: str) -> csvcurves.Cs
     opts = dict(raw)
     if not isinstance(opts.get("skip_rows", 0), int) or opts.get("skip_rows", 0) < 0:
         raise MeasuredDataError(
-            f"expected a non-negative integer, got {opts.get('skip_rows')!r}",
+            f"expected a non-negative integer, got {short_repr(opts.get('skip_rows'))}",
             file=file,
             field=f"{field}.skip_rows",
         )
@@ -313,7 +335,7 @@ def _csv_options(raw: Mapping[str, Any], file: Path, field: str) -> csvcurves.Cs
         opts["decimal"] = str(opts["decimal"])
     if "unit_row" in opts and not isinstance(opts["unit_row"], bool):
         raise MeasuredDataError(
-            f"expected true or false, got {opts['unit_row']!r}",
+            f"expected true or false, got {short_repr(opts['unit_row'])}",
             file=file,
             field=f"{field}.unit_row",
         )
@@ -323,19 +345,17 @@ def _csv_options(raw: Mapping[str, Any], file: Path, field: str) -> csvcurves.Cs
 def read_metadata(path: Path) -> dict:
     """The parsed ``test.yaml`` mapping. Raises MeasuredDataError if missing or not YAML."""
     try:
-        text = path.read_text(encoding="utf-8-sig")
+        data = read_yaml_file(path, encoding="utf-8-sig")
     except FileNotFoundError:
         raise MeasuredDataError(
             f"no metadata file: a test folder needs a '{METADATA_FILE}'", file=path
         ) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MeasuredDataError(f"cannot read the metadata file: {exc}", file=path) from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" (line {mark.line + 1})" if mark is not None else ""
-        raise MeasuredDataError(f"not valid YAML{where}: {exc}", file=path) from None
+    except OSError as exc:
+        raise MeasuredDataError(
+            f"cannot read the metadata file: {exc.strerror or exc}", file=path
+        ) from None
+    except YamlProblem as exc:
+        raise MeasuredDataError(str(exc), file=path) from None
     if data is None:
         raise MeasuredDataError("the metadata file is empty", file=path)
     if not isinstance(data, Mapping):
@@ -402,7 +422,9 @@ def _format_of(spec: Mapping[str, Any], path: Path, meta_file: Path, field: str)
     if fmt is not None:
         if fmt not in ("csv", "isomme"):
             raise MeasuredDataError(
-                f"expected 'csv' or 'isomme', got {fmt!r}", file=meta_file, field=f"{field}.format"
+                f"expected 'csv' or 'isomme', got {short_repr(fmt)}",
+                file=meta_file,
+                field=f"{field}.format",
             )
         return fmt
     if path.is_dir() or path.suffix.lower() == ".mme":
@@ -441,13 +463,13 @@ class _Reader:
             )
         column, time_column = spec["column"], spec.get("time_column", 0)
         values = csvcurves.column_values(
-            frame, column, path=path, field=f"column {column!r}", decimal=options.decimal
+            frame, column, path=path, field=f"column {short_repr(column)}", decimal=options.decimal
         )
         time = csvcurves.column_values(
             frame,
             time_column,
             path=path,
-            field=f"time column {time_column!r}",
+            field=f"time column {short_repr(time_column)}",
             decimal=options.decimal,
         )
         return time, values
@@ -488,12 +510,12 @@ def _channel(
     scale = spec.get("scale", 1.0)
     if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not math.isfinite(scale):
         raise MeasuredDataError(
-            f"expected a number, got {scale!r}", file=meta_file, field=f"{field}.scale"
+            f"expected a number, got {short_repr(scale)}", file=meta_file, field=f"{field}.scale"
         )
     sign = spec.get("sign", 1)
     if sign not in (1, -1) or isinstance(sign, bool):
         raise MeasuredDataError(
-            f"expected 1 or -1, got {sign!r}", file=meta_file, field=f"{field}.sign"
+            f"expected 1 or -1, got {short_repr(sign)}", file=meta_file, field=f"{field}.sign"
         )
     filter_class = normalize_filter_class(
         spec.get("filter_class", default_filter), file=meta_file, field=f"{field}.filter_class"
@@ -540,9 +562,34 @@ def _channel(
             filter_class = ch.filter_class
     factor, si_unit = to_si(unit, quantity, file=unit_file, field=unit_field)
     time_factor = si_factor(time_unit, "s", file=time_file, field=f"{field}.time_unit")
-    time = np.asarray(time, dtype=float) * time_factor
-    values = sign * scale * factor * np.asarray(raw, dtype=float)
+    lo, hi = TIME_UNIT_RANGE
+    if not lo <= time_factor <= hi:
+        raise MeasuredDataError(
+            f"a time unit of {time_factor:g} s is outside {lo:g} s to {hi:g} s; "
+            "expected a unit such as s or ms",
+            file=time_file,
+            field=f"{field}.time_unit",
+        )
+    with np.errstate(over="ignore", invalid="ignore"):
+        time = np.asarray(time, dtype=float) * time_factor
+        values = sign * scale * factor * np.asarray(raw, dtype=float)
     check_curve(time, values, file=source, field=quantity)
+    if time.size > 1 and float(np.min(np.diff(time))) < MIN_SAMPLE_INTERVAL:
+        raise MeasuredDataError(
+            f"samples {float(np.min(np.diff(time))):.3g} s apart (more than 100 MHz); "
+            "is the time unit right?",
+            file=time_file,
+            field=f"{field}.time_unit",
+        )
+    big = np.abs(values) > MAX_ABS_VALUE
+    if big.any():
+        i = int(np.flatnonzero(big)[0])
+        raise MeasuredDataError(
+            f"value of sample {i + 1} is {values[i]:.3g} {si_unit}, beyond any crash "
+            f"measurement (|value| <= {MAX_ABS_VALUE:g} {si_unit}); is the unit or scale right?",
+            file=source,
+            field=quantity,
+        )
     rate = spec.get("sample_rate")
     if rate is not None:
         check_sample_rate(
@@ -587,7 +634,7 @@ def load_test(folder: str | os.PathLike[str]) -> MeasuredTest:
     if scenario_raw is not None:
         if not isinstance(scenario_raw, str) or not scenario_raw.strip():
             raise MeasuredDataError(
-                f"expected a path to a scenario file, got {scenario_raw!r}",
+                f"expected a path to a scenario file, got {short_repr(scenario_raw)}",
                 file=meta_file,
                 field="scenario",
             )
@@ -604,6 +651,11 @@ def load_test(folder: str | os.PathLike[str]) -> MeasuredTest:
         raise MeasuredDataError(
             "expected a list of 'key=value' strings", file=meta_file, field="overrides"
         )
+    # an override's errors name this file and entry, not "--set"
+    overrides = [
+        Override(o, f"{meta_file} (overrides[{i}])", f"test {meta_file.name} (overrides)")
+        for i, o in enumerate(overrides)
+    ]
     rate_raw = data.pop("sample_rate", None)
     default_rate = (
         None

@@ -5,7 +5,7 @@
 9.166666666666668
 """
 
-from crashlab.scenario.loader import Parameter, Scenario, load_scenario, parse_override
+from crashlab.scenario.loader import Override, Parameter, Scenario, load_scenario, parse_override
 from crashlab.scenario.units import parse_quantity
 
-__all__ = ["Parameter", "Scenario", "load_scenario", "parse_override", "parse_quantity"]
+__all__ = ["Override", "Parameter", "Scenario", "load_scenario", "parse_override", "parse_quantity"]

@@ -29,12 +29,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from crashlab.errors import InputError, ScenarioError
-from crashlab.scenario.loader import parse_override, suggest
+from crashlab.scenario.loader import Override, parse_override, suggest
 from crashlab.scenario.schema import FIELDS
 from crashlab.scenario.units import parse_quantity
+from crashlab.scenario.yamlsafe import YamlProblem, read_yaml_file
 
 METHODS = ("grid", "list", "lhs", "sobol")
 GOALS = ("min", "max")
@@ -49,7 +48,10 @@ _TOP_KEYS = (
     "compare",
     "histories",
 )
-_DESIGN_KEYS = ("method", "parameters", "runs", "samples", "seed")
+_DESIGN_KEYS = ("method", "parameters", "runs", "samples", "seed", "max_runs")
+# a study of more runs than this is refused unless design.max_runs says so (1e4 runs of the
+# rear case are about 1.3 h on 2 cores)
+DEFAULT_MAX_RUNS = 10_000
 _NUMBER_UNIT = re.compile(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*(.*?)\s*$")
 
 
@@ -313,15 +315,11 @@ def _read(path: Path) -> dict[str, Any]:
     if not path.is_file():
         raise StudyError("study file not found", file=path)
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise StudyError(f"cannot read file: {exc}", file=path) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark else ""
-        raise StudyError(
-            f"invalid YAML{where}: {getattr(exc, 'problem', exc)}", file=path
-        ) from None
+        data = read_yaml_file(path)  # bounded: size, aliases, depth; duplicate keys refused
+    except OSError as exc:
+        raise StudyError(f"cannot read file: {exc.strerror or exc}", file=path) from None
+    except YamlProblem as exc:
+        raise StudyError(str(exc), file=path) from None
     if not isinstance(data, dict):
         raise StudyError("expected a mapping (name, base, design, outputs, ...)", file=path)
     return data
@@ -391,6 +389,7 @@ def _design(data: Any, file: Path) -> dict[str, Any]:
         raise StudyError(
             f"'samples' is for lhs and sobol, not {method}", file=file, field="design.samples"
         )
+    _check_run_count(data, method, parameters, runs, samples, file)
     return {
         "method": method,
         "parameters": parameters,
@@ -398,6 +397,35 @@ def _design(data: Any, file: Path) -> dict[str, Any]:
         "samples": samples,
         "seed": seed,
     }
+
+
+def _check_run_count(
+    data: dict[str, Any],
+    method: str,
+    parameters: tuple[ParameterSpec, ...],
+    runs: tuple[dict[str, str], ...],
+    samples: int | None,
+    file: Path,
+) -> None:
+    """Refuse a design of more than ``design.max_runs`` runs before any point is made."""
+    limit = _int(data, "max_runs", file, 1) or DEFAULT_MAX_RUNS
+    if method == "grid":
+        count, field = 1, "design.parameters"
+        for p in parameters:
+            count *= p.levels if p.levels is not None else len(p.values)
+    elif method == "list":
+        count, field = len(runs), "design.runs"
+    else:
+        assert samples is not None
+        count = samples * (len(parameters) + 2) if method == "sobol" else samples
+        field = "design.samples"
+    if count > limit:
+        raise StudyError(
+            f"the design has {count:.4g} runs, more than design.max_runs ({limit}); "
+            "use fewer samples or levels, or raise design.max_runs to run it on purpose",
+            file=file,
+            field=field,
+        )
 
 
 def load_study(path: str | Path) -> Study:
@@ -417,7 +445,11 @@ def load_study(path: str | Path) -> Study:
     if not base.is_file():
         raise StudyError(f"base scenario not found (looked for {base})", file=file, field="base")
     design = _design(data.get("design"), file)
-    fixed = _overrides(data.get("fixed"), file, "fixed")
+    fixed = tuple(
+        # a value error in a fixed entry names the study file and the entry, not "--set"
+        Override(item, f"{file} (fixed[{i}])", f"study {file.name} (fixed)")
+        for i, item in enumerate(_overrides(data.get("fixed"), file, "fixed"))
+    )
     varied = {p.path for p in design["parameters"]}
     for i, item in enumerate(fixed):
         if parse_override(item)[0] in varied:

@@ -198,7 +198,7 @@ def test_missing_metadata_file(tmp_path: Path):
 def test_malformed_metadata(tmp_path: Path):
     folder = _folder(tmp_path)
     (folder / "test.yaml").write_text("channels: [\n")
-    _raises(folder, r"test\.yaml: not valid YAML \(line 2\)")
+    _raises(folder, r"test\.yaml: invalid YAML at line 2")
     (folder / "test.yaml").write_text("")
     _raises(folder, "the metadata file is empty")
     (folder / "test.yaml").write_text("channels: {}\n")
