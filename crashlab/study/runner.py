@@ -286,6 +286,9 @@ def _open_client(scheduler: Any, n_workers: int | None) -> tuple[Any, Any, bool]
             )
         return Client(cluster), cluster, True
     if isinstance(scheduler, str):
+        from crashlab.study.scheduler import check_address
+
+        check_address(scheduler)  # a clear error, in bounded time, for what is not Dask
         try:
             return Client(scheduler, timeout="20s"), None, True
         except (OSError, TimeoutError) as exc:

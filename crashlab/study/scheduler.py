@@ -1,0 +1,93 @@
+"""Checking a ``--scheduler`` address before Dask is given it.
+
+``distributed.Client`` trusts whatever answers at the address: a web server (which waits for
+a request) hangs it, and an SSH server's banner read as a Dask message length asks for
+exbibytes ("MemoryError 2.82 EiB"). :func:`check_address` refuses an unknown scheme, then,
+for ``tcp://``, connects with a real timeout and reads the first message a Dask scheduler
+sends on every new connection (its handshake: an 8-byte length, then that many bytes
+starting with a frame count), refusing anything that does not look like one.
+"""
+
+from __future__ import annotations
+
+import socket
+import struct
+import time
+from urllib.parse import urlsplit
+
+from crashlab.errors import InputError
+
+SCHEMES = ("tcp", "tls", "ws", "wss", "ucx", "inproc")
+"""Dask's comm schemes; an address without one is tcp (Dask's default)."""
+CONNECT_TIMEOUT = 10.0  # [s] to connect and to receive the scheduler's handshake
+_MAX_HANDSHAKE = 1_000_000  # [bytes]: a Dask handshake is a few hundred bytes
+_MAX_FRAMES = 1000
+
+
+class _Closed(Exception):
+    """The peer closed the connection before a whole message arrived."""
+
+
+def _fail(address: str, problem: str) -> InputError:
+    return InputError(problem, file=f"--scheduler {address}")
+
+
+def split_address(address: str) -> tuple[str, str, int | None]:
+    """(scheme, host, port) of a scheduler address; InputError on an unknown scheme."""
+    text = address.strip()
+    if "://" not in text:
+        text = f"tcp://{text}"
+    parts = urlsplit(text)
+    scheme = parts.scheme.lower()
+    if scheme not in SCHEMES:
+        raise _fail(
+            address,
+            f"unknown scheme '{scheme}://'; expected {', '.join(s + '://' for s in SCHEMES)} "
+            "(e.g. tcp://host:8786), or 'serial'",
+        )
+    try:
+        port = parts.port
+    except ValueError:
+        raise _fail(address, "the port is not a number from 0 to 65535") from None
+    return scheme, parts.hostname or "", port
+
+
+def _recv_exactly(sock: socket.socket, n: int, deadline: float) -> bytes:
+    data = bytearray()
+    while len(data) < n:
+        sock.settimeout(max(0.01, deadline - time.monotonic()))
+        chunk = sock.recv(min(65536, n - len(data)))
+        if not chunk:
+            raise _Closed
+        data += chunk
+    return bytes(data)
+
+
+def check_address(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
+    """Raise InputError unless ``address`` answers like a Dask scheduler within ``timeout``."""
+    scheme, host, port = split_address(address)
+    if scheme != "tcp":
+        return  # TLS, websockets, UCX: left to Dask (and its own timeout)
+    if not host or port is None:
+        raise _fail(address, "expected host:port, e.g. tcp://127.0.0.1:8786")
+    deadline = time.monotonic() + timeout
+    try:
+        with socket.create_connection((host, port), timeout=timeout) as sock:
+            head = _recv_exactly(sock, 8, deadline)
+            (length,) = struct.unpack("<Q", head)
+            if not 8 <= length <= _MAX_HANDSHAKE:
+                raise _fail(address, "answered, but not as a Dask scheduler does; is it one?")
+            body = _recv_exactly(sock, length, deadline)
+            (frames,) = struct.unpack("<Q", body[:8])
+            if not 1 <= frames <= _MAX_FRAMES:
+                raise _fail(address, "answered, but not as a Dask scheduler does; is it one?")
+    except TimeoutError:
+        raise _fail(
+            address,
+            f"no Dask scheduler answered within {timeout:g} s (something listens there but "
+            "says nothing, like a web server; is the port right?)",
+        ) from None
+    except _Closed:
+        raise _fail(address, "closed the connection without a Dask handshake; is it one?") from None
+    except OSError as exc:
+        raise _fail(address, f"cannot connect: {exc.strerror or type(exc).__name__}") from None
