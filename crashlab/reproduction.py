@@ -11,15 +11,16 @@ import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-
-import yaml
+from typing import Any
 
 from crashlab.errors import ScenarioError
 from crashlab.result import RunResult
+from crashlab.scenario.yamlsafe import YamlProblem, read_yaml_file, short_repr
 
-# relative to the working directory: the repository root, as in the README
-DEFAULT_TARGETS = Path("validation_data") / "paper_targets.yaml"
-DEFAULT_SCENARIOS = Path("scenarios")
+# None: the shipped targets and scenarios (crashlab._shipped), from any working directory
+DEFAULT_TARGETS: Path | None = None
+DEFAULT_SCENARIOS: Path | None = None
+_TARGET_KEYS = ("id", "scenario", "quantity", "value", "unit", "tolerance", "source")
 
 
 @dataclass(frozen=True)
@@ -82,25 +83,93 @@ class Outcome:
         return (self.value - t) / abs(t)
 
 
-def load_targets(path: str | Path = DEFAULT_TARGETS) -> list[Target]:
-    """Targets from a YAML file; ScenarioError names the file and the entry on bad input."""
-    path = Path(path)
+def load_targets(path: str | Path | None = DEFAULT_TARGETS) -> list[Target]:
+    """Targets from a YAML file (default: the shipped paper targets); ScenarioError names the
+    file and the entry on bad input."""
+    from crashlab import _shipped
+
+    path = Path(path) if path is not None else _shipped.targets_file()
+    if not path.is_file():
+        raise ScenarioError("targets file not found", file=path)
     try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as error:
-        raise ScenarioError(f"cannot read targets: {error}", file=path) from None
-    entries = (data or {}).get("targets")
+        data = read_yaml_file(path)
+    except OSError as error:
+        raise ScenarioError(f"cannot read targets: {error.strerror or error}", file=path) from None
+    except YamlProblem as error:
+        raise ScenarioError(str(error), file=path) from None
+    if not isinstance(data, dict):
+        raise ScenarioError(
+            f"expected a mapping with a 'targets:' list, got {type(data).__name__}", file=path
+        )
+    entries = data.get("targets")
     if not isinstance(entries, list):
         raise ScenarioError("expected a top-level 'targets:' list", file=path)
-    targets = []
-    for i, entry in enumerate(entries):
-        try:
-            targets.append(Target(**entry))
-        except TypeError as error:
+    return [_target(entry, path, f"targets[{i}]") for i, entry in enumerate(entries)]
+
+
+def _target(entry: Any, path: Path, where: str) -> Target:
+    """One checked Target: every field of the right type, so evaluating cannot fail."""
+    if not isinstance(entry, dict):
+        raise ScenarioError(
+            f"expected a mapping of {', '.join(_TARGET_KEYS)}, got {short_repr(entry)}",
+            file=path,
+            field=where,
+        )
+    try:
+        target = Target(**entry)
+    except TypeError as error:
+        raise ScenarioError(f"invalid target: {error}", file=path, field=where) from None
+    for key in ("id", "scenario", "quantity", "unit", "source", "kind"):
+        if not isinstance(getattr(target, key), str):
             raise ScenarioError(
-                f"invalid target: {error}", file=path, field=f"targets[{i}]"
-            ) from None
-    return targets
+                f"expected text, got {short_repr(getattr(target, key))}",
+                file=path,
+                field=f"{where}.{key}",
+            )
+    if target.kind not in ("value", "reduction"):
+        raise ScenarioError(
+            f"expected value or reduction, got {short_repr(target.kind)}",
+            file=path,
+            field=f"{where}.kind",
+        )
+    if target.kind == "reduction" and not isinstance(target.reference, str):
+        raise ScenarioError(
+            "a reduction target names its reference scenario", file=path, field=f"{where}.reference"
+        )
+
+    def number(value: Any, field: str) -> None:
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+        if not ok or not math.isfinite(float(value)):
+            raise ScenarioError(
+                f"expected a finite number, got {short_repr(value)}", file=path, field=field
+            )
+
+    number(target.value, f"{where}.value")
+    tol = target.tolerance
+    if (
+        not isinstance(tol, dict)
+        or len(tol) != 1
+        or next(iter(tol))
+        not in (
+            "relative",
+            "absolute",
+            "range",
+        )
+    ):
+        raise ScenarioError(
+            "expected {relative: x}, {absolute: x} or {range: [low, high]}",
+            file=path,
+            field=f"{where}.tolerance",
+        )
+    ((kind, bound),) = tol.items()
+    if kind == "range":
+        if not isinstance(bound, list) or len(bound) != 2:
+            raise ScenarioError("expected [low, high]", file=path, field=f"{where}.tolerance")
+        for b in bound:
+            number(b, f"{where}.tolerance.range")
+    else:
+        number(bound, f"{where}.tolerance.{kind}")
+    return target
 
 
 def evaluate(targets: Iterable[Target], results: dict[str, RunResult]) -> list[Outcome]:
@@ -123,11 +192,13 @@ def _summary_value(results: dict[str, RunResult], scenario: str, quantity: str) 
 
 
 def reproduce(
-    targets_path: str | Path = DEFAULT_TARGETS,
-    scenarios_dir: str | Path = DEFAULT_SCENARIOS,
+    targets_path: str | Path | None = DEFAULT_TARGETS,
+    scenarios_dir: str | Path | None = DEFAULT_SCENARIOS,
     progress: Callable[[str], None] | None = None,
 ) -> list[Outcome]:
-    """Run every scenario the targets name and evaluate the targets."""
+    """Run every scenario the targets name (from ``scenarios_dir``, default the shipped
+    ones) and evaluate the targets."""
+    from crashlab import _shipped
     from crashlab.pipeline import check_complete, simulate
     from crashlab.scenario import load_scenario
 
@@ -137,7 +208,8 @@ def reproduce(
     for name in names:
         if progress:
             progress(name)
-        path = Path(scenarios_dir) / f"{name}.yaml"
+        folder = Path(scenarios_dir) if scenarios_dir is not None else _shipped.folder("scenarios")
+        path = folder / f"{name}.yaml"
         # errors keep their type (a solver failure stays a SolverError, exit 3) and name the
         # scenario file themselves
         results[name] = check_complete(simulate(load_scenario(path)))

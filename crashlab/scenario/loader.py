@@ -548,10 +548,14 @@ def _build(
 def load_scenario(path: str | Path, overrides: Overrides = None) -> Scenario:
     """Load a scenario file, merge its ``extends`` chain, apply ``overrides``, validate.
 
-    ``overrides`` is a list of ``"path=value"`` strings (``--set``) or a mapping
-    path -> value text. Every problem raises one ``ScenarioError``.
+    ``path`` that is no file but a bare name (``rear_33kmh``) is the shipped scenario of that
+    name. ``overrides`` is a list of ``"path=value"`` strings (``--set``, or
+    :class:`Override` naming where they were written) or a mapping path -> value text. Every
+    problem raises one ``ScenarioError``.
     """
-    path = Path(path)
+    from crashlab import _shipped
+
+    path = _shipped.resolve(path)  # a bare name ("rear_33kmh") is a shipped scenario
     if path.is_dir():
         raise ScenarioError("is a directory, expected a scenario YAML file", file=path)
     raw, meta = _load_chain(path, ())

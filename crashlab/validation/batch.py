@@ -3,8 +3,8 @@
 
 A test that cannot be validated (bad data, missing or invalid scenario, solver failure, no
 overlap...) is recorded with its error type and message and the others still run; a test that
-names no scenario is recorded as skipped. Only crashlab's own errors are caught: anything else
-is a bug and stops the batch with its traceback.
+names no scenario is recorded as skipped. Any other exception is a bug in crashlab: it is
+recorded as an ``internal`` error of that test (the others still run), never hidden.
 """
 
 from __future__ import annotations
@@ -71,14 +71,14 @@ class BatchReport:
 
 def _scenario_hint(folder: Path) -> str | None:
     """The scenario the metadata names, read without validating the rest (for error rows)."""
-    try:
-        import yaml
+    from crashlab.scenario.yamlsafe import YamlProblem, read_yaml_file
 
-        meta = yaml.safe_load((folder / "test.yaml").read_text()) or {}
-        value = meta.get("scenario") if isinstance(meta, dict) else None
-        return None if value is None else str(value)
-    except Exception:  # an unreadable file is reported by load_test itself
+    try:
+        meta = read_yaml_file(folder / "test.yaml") or {}
+    except (OSError, YamlProblem):  # an unreadable file is reported by load_test itself
         return None
+    value = meta.get("scenario") if isinstance(meta, dict) else None
+    return value[:200] if isinstance(value, str) else None
 
 
 def validate_batch(
@@ -98,12 +98,19 @@ def validate_batch(
     ``overrides`` apply to every run after the test's own. Raises MeasuredDataError only if
     ``root`` itself cannot be searched.
     """
+    from crashlab.errors import MeasuredDataError
     from crashlab.measured import find_tests, load_test
 
     criterion = criterion or Criterion()
     overrides = list(overrides)
     entries: list[BatchEntry] = []
-    for folder in find_tests(root):
+    folders = find_tests(root)
+    if not folders:
+        raise MeasuredDataError(
+            "no test folders here (a test folder holds a test.yaml); nothing to validate",
+            file=root,
+        )
+    for folder in folders:
         folder = Path(folder)
         entry = BatchEntry(folder=folder, name=folder.name, scenario=_scenario_hint(folder))
         entries.append(entry)
@@ -129,6 +136,14 @@ def validate_batch(
         except CrashlabError as error:
             entry.error_type = type(error).__name__
             entry.error = str(error)
+        except Exception as error:  # noqa: BLE001 - one test, not the batch
+            # a bug in crashlab on this test's input: listed (with what to report), and the
+            # other tests still run
+            entry.error_type = "internal"
+            entry.error = (
+                f"internal error: {type(error).__name__}: {str(error)[:200]} (a bug in "
+                "crashlab; please report it with this test folder)"
+            )
     batch = BatchReport(Path(root), criterion, entries)
     if write:
         from crashlab.report import write_batch

@@ -69,10 +69,10 @@ def _covered(target: Target, results: dict[str, RunResult]) -> bool:
 
 
 def check_targets(
-    targets_file: str | Path = DEFAULT_TARGETS,
+    targets_file: str | Path | None = DEFAULT_TARGETS,
     runs: Iterable[RunResult | str | Path] = (),
     *,
-    scenarios_dir: str | Path = DEFAULT_SCENARIOS,
+    scenarios_dir: str | Path | None = DEFAULT_SCENARIOS,
     overrides: Iterable[str] = (),
     progress: Callable[[str], None] | None = None,
 ) -> TargetCheck:
