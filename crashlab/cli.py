@@ -15,6 +15,7 @@ Exit codes:
 
 from __future__ import annotations
 
+import contextlib
 import math
 import sys
 import warnings
@@ -37,6 +38,12 @@ EXIT_SOLVER = 3
 EXIT_NOT_MET = 4
 EXIT_INTERRUPTED = 130
 
+# --sample-rate of validate [Hz]: a comparison grid below 1 Hz has no crash in it, one above
+# 1 MHz only costs memory (the solver step is 0.1 ms)
+MIN_RATE, MAX_RATE = 1.0, 1e6
+# local Dask workers per core at most: more only add memory and start-up time
+MAX_WORKERS_PER_CORE = 4
+
 REPORT_HINT = (
     "This is a bug in crashlab; please report it with the scenario and the command you ran "
     "(run 'crashlab --debug run ...' for the full traceback)."
@@ -46,7 +53,7 @@ app = typer.Typer(
     name="crashlab",
     help="Simulate a two-vehicle crash with an occupant and an active headrest (Exudyn).",
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,  # typer's --install-completion / --show-completion
     pretty_exceptions_enable=False,  # --debug shows a plain traceback
     context_settings={"help_option_names": ["-h", "--help"]},
 )
@@ -179,6 +186,28 @@ def _version_callback(value: bool) -> None:
         raise typer.Exit(EXIT_OK)
 
 
+JsonOption = Annotated[
+    bool, typer.Option("--json", help="Print the result as JSON on stdout (for scripts).")
+]
+OUT_HELP = (
+    "Parent folder: each run, test, batch or study writes its own folder DIR/<name>/ in it "
+    "(default: results/, for validate results/validation/)."
+)
+
+
+def _json_number(value: object) -> object:
+    """A float for JSON (NaN and infinities as null), anything else as it is."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _print_json(data: object) -> None:
+    import json
+
+    typer.echo(json.dumps(data, indent=2, ensure_ascii=False, default=str))
+
+
 SetOption = Annotated[
     list[str] | None,
     typer.Option(
@@ -227,7 +256,7 @@ def run(
             "--out",
             "-o",
             metavar="DIR",
-            help="Results go to DIR/<scenario name>/ (default: results/).",
+            help=OUT_HELP,
         ),
     ] = None,
     overrides: SetOption = None,
@@ -235,8 +264,10 @@ def run(
         bool,
         typer.Option("--quiet", "-q", help="Print nothing on success (errors still go to stderr)."),
     ] = False,
+    as_json: JsonOption = False,
 ) -> None:
-    """Simulate SCENARIO and write results.xlsx, results.csv, plots and run.json."""
+    """Simulate SCENARIO (a YAML file, or the name of a shipped scenario such as rear_33kmh)
+    and write results.xlsx, results.csv, plots and run.json."""
     debug = bool((ctx.obj or {}).get("debug"))
     try:
         with warnings.catch_warnings(record=True) as caught:
@@ -270,7 +301,28 @@ def run(
     if quiet:
         return
     _flush_warnings(caught)
+    if as_json:
+        _print_json(
+            {
+                "scenario": result.scenario.name,
+                "folder": str(out_dir),
+                "summary": {
+                    k: {"value": _json_number(v.value), "unit": v.unit}
+                    for k, v in result.summary.items()
+                },
+            }
+        )
+        return
     _print_summary(result, out_dir)
+
+
+def _status(text: str, quiet: bool) -> contextlib.AbstractContextManager[object]:
+    """A spinner with ``text`` on an interactive stderr (never in pipes or tests)."""
+    if quiet or not sys.stderr.isatty():
+        return contextlib.nullcontext()
+    from rich.console import Console
+
+    return Console(stderr=True).status(text)
 
 
 def _run_with_status(pipeline, scenario: str, out, overrides: list[str], quiet: bool):
@@ -288,26 +340,40 @@ def _run_with_status(pipeline, scenario: str, out, overrides: list[str], quiet: 
 def reproduce(
     ctx: typer.Context,
     targets: Annotated[
-        Path,
-        typer.Option("--targets", metavar="FILE", help="Targets file (paper's numbers)."),
-    ] = Path("validation_data/paper_targets.yaml"),
+        Path | None,
+        typer.Option(
+            "--targets", metavar="FILE", help="Targets file (default: the paper's, shipped)."
+        ),
+    ] = None,
     scenarios: Annotated[
-        Path,
-        typer.Option("--scenarios", metavar="DIR", help="Folder of the scenarios they name."),
-    ] = Path("scenarios"),
+        Path | None,
+        typer.Option(
+            "--scenarios",
+            metavar="DIR",
+            help="Folder of the scenarios they name (default: the shipped ones).",
+        ),
+    ] = None,
     markdown: Annotated[
         Path | None,
         typer.Option("--markdown", metavar="FILE", help="Also write the table to FILE."),
     ] = None,
+    quiet: Annotated[
+        bool, typer.Option("--quiet", "-q", help="No progress and no table (exit code only).")
+    ] = False,
+    as_json: JsonOption = False,
 ) -> None:
-    """Run the scenarios the paper's targets name and print paper vs crashlab (met/missed)."""
+    """Run the scenarios the paper's targets name and print paper vs crashlab (met/missed).
+
+    Exits 4 when a target is missed, like validate --targets.
+    """
     debug = bool((ctx.obj or {}).get("debug"))
     try:
         from crashlab import reproduction
         from crashlab.export.atomic import atomic_write_text
 
         def progress(name: str) -> None:
-            typer.echo(f"running {name}", err=True)
+            if not quiet:
+                typer.echo(f"running {name}", err=True)
 
         outcomes = reproduction.reproduce(targets, scenarios, progress=progress)
         table = reproduction.markdown_table(outcomes)
@@ -315,17 +381,76 @@ def reproduce(
             atomic_write_text(markdown, table + "\n")
     except (Exception, KeyboardInterrupt) as exc:
         _fail(exc, debug)
-    typer.echo(table)
+    met = bool(outcomes) and all(o.met for o in outcomes)
+    if as_json:
+        _print_json(
+            [
+                {
+                    "id": o.target.id,
+                    "scenario": o.target.scenario,
+                    "paper": o.target.value,
+                    "crashlab": _json_number(o.value),
+                    "unit": o.target.unit,
+                    "met": o.met,
+                }
+                for o in outcomes
+            ]
+        )
+    elif not quiet:
+        typer.echo(table)
+    if not met:
+        raise typer.Exit(EXIT_NOT_MET)
+
+
+@app.command("scenarios")
+def list_scenarios(as_json: JsonOption = False) -> None:
+    """List the shipped scenarios and studies (run one by name: crashlab run rear_33kmh)."""
+    from crashlab import _shipped
+    from crashlab.scenario.yamlsafe import read_yaml_file
+
+    rows = []
+    for kind, names in (("scenario", _shipped.scenario_names()), ("study", _shipped.study_names())):
+        folder = _shipped.folder("scenarios" if kind == "scenario" else "studies")
+        for name in names:
+            data = read_yaml_file(folder / f"{name}.yaml") or {}
+            rows.append({"kind": kind, "name": name, "description": data.get("description", "")})
+    if as_json:
+        _print_json(rows)
+        return
+    width = max(len(r["name"]) for r in rows)
+    for r in rows:
+        typer.echo(f"{r['kind']:<8} {r['name']:<{width}}  {r['description']}")
+
+
+@app.command()
+def init(
+    ctx: typer.Context,
+    folder: Annotated[Path, typer.Argument(metavar="DIR", help="Folder to copy them into.")],
+) -> None:
+    """Copy the shipped scenarios, studies, pulses and targets into DIR for editing.
+
+    Refuses if any of the files already exists there (nothing is overwritten).
+    """
+    debug = bool((ctx.obj or {}).get("debug"))
+    try:
+        from crashlab import _shipped
+
+        written = _shipped.copy_to(folder)
+    except (Exception, KeyboardInterrupt) as exc:
+        _fail(exc, debug)
+    typer.echo(f"{len(written)} files written to {folder}")
+    typer.echo(f"edit them, then e.g.: crashlab run {folder / 'scenarios' / 'rear_33kmh.yaml'}")
 
 
 @app.command()
 def validate(
     ctx: typer.Context,
-    scenario: Annotated[
-        str | None,
+    scenario_args: Annotated[
+        list[str] | None,
         typer.Argument(
-            metavar="[SCENARIO]",
-            help="Scenario to validate (default: the one the test's test.yaml names).",
+            metavar="[SCENARIO]...",
+            help="Scenario to validate (default: the one the test's test.yaml names); with "
+            "--targets, any number of scenarios.",
         ),
     ] = None,
     data: Annotated[
@@ -353,7 +478,7 @@ def validate(
             "--out",
             "-o",
             metavar="DIR",
-            help="Report folder (default results/validation/<test> or .../batch).",
+            help=OUT_HELP + " The report goes to DIR/<test>/, a batch's to DIR/batch/.",
         ),
     ] = None,
     criterion: Annotated[
@@ -378,6 +503,10 @@ def validate(
             "0.1 ms.",
         ),
     ] = False,
+    quiet: Annotated[
+        bool, typer.Option("--quiet", "-q", help="No progress and no report lines.")
+    ] = False,
+    as_json: JsonOption = False,
 ) -> None:
     """Compare a simulation with measured crash-test curves and write a report."""
     debug = bool((ctx.obj or {}).get("debug"))
@@ -385,30 +514,51 @@ def validate(
     if chosen != 1:
         _error("give exactly one of --data DIR, --batch ROOT or --targets")
         raise typer.Exit(EXIT_INPUT)
+    scenarios = list(scenario_args or [])
+    if len(scenarios) > 1 and not targets:
+        _error(f"one SCENARIO with --data or --batch, got {len(scenarios)}: {' '.join(scenarios)}")
+        raise typer.Exit(EXIT_INPUT)
+    scenario = scenarios[0] if scenarios else None
+    if sample_rate is not None and not (MIN_RATE <= sample_rate <= MAX_RATE):
+        _error(
+            f"--sample-rate: expected a rate from {MIN_RATE:g} Hz to {MAX_RATE:g} Hz, "
+            f"got {sample_rate:g}"
+        )
+        raise typer.Exit(EXIT_INPUT)
+
+    def progress(text: str) -> None:
+        if not quiet:
+            typer.echo(text, err=True)
+
     lines: list[str] = []
+    payload: object = None
     met = True
     try:
         from crashlab import validation
+        from crashlab.validation.compare import DEFAULT_OUT
 
         rule = validation.Criterion.parse(criterion) if criterion else None
         step = {} if not scenario_step else {"solver_step": None}
         if targets:
-            runs = [scenario] if scenario else []
             check = validation.check_targets(
-                *([targets_file] if targets_file else []),
-                runs=runs,
+                targets_file,
+                runs=scenarios,
                 overrides=overrides or [],
-                progress=lambda name: typer.echo(f"running {name}", err=True),
+                progress=lambda name: progress(f"running {name}"),
             )
             lines, met = check.lines(), check.all_met
+            payload = [
+                {"id": o.target.id, "crashlab": _json_number(o.value), "met": o.met}
+                for o in check.outcomes
+            ]
         elif batch is not None:
             report = validation.validate_batch(
                 batch,
-                out,
+                None if out is None else out / "batch",
                 criterion=rule,
                 overrides=overrides or [],
                 sample_rate=sample_rate,
-                progress=lambda name: typer.echo(f"validating {name}", err=True),
+                progress=lambda name: progress(f"validating {name}"),
                 **step,
             )
             counts = report.counts()
@@ -419,16 +569,26 @@ def validate(
             lines.append(", ".join(f"{n} {k}" for k, n in counts.items()))
             lines.append(f"Summary written to {report.files.get('index', out)}")
             met = counts["failed"] == 0 and counts["error"] == 0
+            payload = {
+                "tests": [
+                    {"name": e.name, "status": e.status, "error": e.error} for e in report.entries
+                ],
+                "counts": counts,
+            }
         else:
-            report = validation.validate(
-                scenario,
-                data,
-                out,
-                criterion=rule,
-                overrides=overrides or [],
-                sample_rate=sample_rate,
-                **step,
-            )
+            from crashlab.measured.testdata import test_name
+
+            folder = None if out is None else out / test_name(data)
+            with _status(f"Validating {data} (simulation and comparison) ...", quiet):
+                report = validation.validate(
+                    scenario,
+                    data,
+                    folder,
+                    criterion=rule,
+                    overrides=overrides or [],
+                    sample_rate=sample_rate,
+                    **step,
+                )
             for channel in report.metrics_frame().to_dict("records"):
                 lines.append(
                     f"{channel['channel']}: RMSE {channel['rmse']:.4g} {channel['unit']}, "
@@ -436,12 +596,21 @@ def validate(
                 )
             verdict = "PASS" if report.passed else "FAIL"
             lines.append(f"{verdict}: {report.criterion.text()} -> {report.criterion_value:.3g}")
-            lines.append(f"Report written to {report.files.get('html', out)}")
+            lines.append(f"Report written to {report.files.get('html', folder or DEFAULT_OUT)}")
             met = report.passed
+            payload = {
+                "passed": report.passed,
+                "criterion": report.criterion.text(),
+                "value": _json_number(report.criterion_value),
+                "channels": report.metrics_frame().to_dict("records"),
+            }
     except (Exception, KeyboardInterrupt) as exc:
         _fail(exc, debug, scenario=scenario)
-    for line in lines:
-        typer.echo(line)
+    if as_json:
+        _print_json(payload)
+    elif not quiet:
+        for line in lines:
+            typer.echo(line)
     if not met:
         raise typer.Exit(EXIT_NOT_MET)
 
@@ -460,13 +629,28 @@ def _study_command(
 ) -> None:
     """``crashlab study`` / ``crashlab sweep``: run a study file with a progress bar."""
     debug = bool((ctx.obj or {}).get("debug"))
-    if workers is not None and workers < 1:
-        _error(f"--workers must be at least 1, got {workers}")
+    import os
+
+    most = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
+    if workers is not None and not 1 <= workers <= most:
+        _error(
+            f"--workers must be from 1 to {most} ({MAX_WORKERS_PER_CORE} per core on this "
+            f"machine), got {workers}; for more, start a Dask cluster and pass --scheduler"
+        )
         raise typer.Exit(EXIT_INPUT)
     try:
+        from crashlab import _shipped
         from crashlab import study as studies
 
         runner = studies.run_study if kind == "study" else studies.run_sweep
+        # a bare name is a shipped study; --out is the parent of the study's own folder
+        study = studies.load_study(_shipped.resolve(study, "studies"))
+        if scheduler not in (None, "serial"):
+            from crashlab.study.scheduler import check_address
+
+            check_address(scheduler)  # before the study folder is made
+        if out is not None:
+            out = Path(out) / study.name
         kwargs = dict(
             scheduler=scheduler,
             resume=resume,
@@ -495,7 +679,7 @@ def _study_command(
                 TimeElapsedColumn(),
                 console=Console(stderr=True),
             ) as bar:
-                task = bar.add_task(f"{kind} {study.stem}", total=None, failed=0, eta="")
+                task = bar.add_task(f"{kind} {study.name}", total=None, failed=0, eta="")
 
                 def on_progress(done: int, failed: int, total: int, eta: float | None) -> None:
                     left = "" if eta is None else f"about {eta:.0f} s left"
@@ -515,11 +699,10 @@ def _study_command(
     typer.echo(f"{len(frame)} runs, {failed} not ok; results written to {result.folder}")
 
 
-StudyArgument = Annotated[Path, typer.Argument(metavar="STUDY", help="Study YAML file.")]
-OutOption = Annotated[
-    Path | None,
-    typer.Option("--out", "-o", metavar="DIR", help="Output folder (default results/<study>)."),
+StudyArgument = Annotated[
+    Path, typer.Argument(metavar="STUDY", help="Study YAML file, or a shipped study's name.")
 ]
+OutOption = Annotated[Path | None, typer.Option("--out", "-o", metavar="DIR", help=OUT_HELP)]
 SchedulerOption = Annotated[
     str | None,
     typer.Option(

@@ -616,6 +616,17 @@ def metadata_path(folder: str | os.PathLike[str]) -> Path:
     return p / METADATA_FILE
 
 
+def test_name(folder: str | os.PathLike[str]) -> str:
+    """The test's ``name`` (default: its folder's name), read from the metadata alone."""
+    meta_file = metadata_path(folder).absolute()
+    name = read_metadata(meta_file).get("name", meta_file.parent.name)
+    if not isinstance(name, str) or not name.strip():
+        raise MeasuredDataError(
+            f"expected text, got {short_repr(name)}", file=meta_file, field="name"
+        )
+    return name
+
+
 def load_test(folder: str | os.PathLike[str]) -> MeasuredTest:
     """Read a test folder (or its ``test.yaml``): metadata checked, curves in SI.
 
@@ -733,5 +744,6 @@ __all__ = [
     "load_test",
     "normalize_filter_class",
     "si_factor",
+    "test_name",
     "to_si",
 ]

@@ -47,7 +47,7 @@ def test_reproduce_reports_a_miss(invoke, tmp_path):
     result = invoke(
         "reproduce", "--targets", _targets(tmp_path, 30), "--scenarios", _scenarios(tmp_path)
     )
-    assert result.exit_code == 0
+    assert result.exit_code == 4  # a missed target, like validate --targets
     assert "**no**" in result.stdout and "0 of 1 targets met." in result.stdout
 
 

@@ -28,8 +28,9 @@ def test_study_writes_its_workbook_and_plots(invoke, tmp_path):
     result = invoke("study", path, "--scheduler", "serial", "--out", tmp_path / "out")
     assert result.exit_code == 0, result.output
     assert "2 runs, 0 not ok" in result.output
-    assert (tmp_path / "out" / "study.xlsx").is_file()
-    assert any((tmp_path / "out" / "plots").glob("sensor_*.png"))
+    # --out is the parent folder: the study writes out/<study name>/
+    assert (tmp_path / "out" / "cli_study" / "study.xlsx").is_file()
+    assert any((tmp_path / "out" / "cli_study" / "plots").glob("sensor_*.png"))
 
 
 def test_sweep_resume_recomputes_nothing(invoke, tmp_path):
@@ -38,9 +39,12 @@ def test_sweep_resume_recomputes_nothing(invoke, tmp_path):
     out = tmp_path / "out"
     first = invoke("sweep", path, "--scheduler", "serial", "--out", out, "--no-plots")
     assert first.exit_code == 0, first.output
+    out = out / "cli_sweep"  # --out is the parent folder
     assert (out / "sweep.xlsx").is_file()
     before = stored(out)
-    again = invoke("sweep", path, "--scheduler", "serial", "--out", out, "--resume", "--no-plots")
+    again = invoke(
+        "sweep", path, "--scheduler", "serial", "--out", out.parent, "--resume", "--no-plots"
+    )
     assert again.exit_code == 0, again.output
     # no run was solved again: each row, with its finish time and wall time, is the same
     assert stored(out) == before and len(before) == 2

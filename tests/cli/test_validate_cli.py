@@ -66,8 +66,8 @@ def test_identical_curves_pass(invoke, tmp_path, histories):
     result = invoke("validate", "--data", folder, "--scenario-step", "--out", tmp_path / "r")
     assert result.exit_code == 0, result.output
     assert "PASS" in result.output
-    for name in ("report.html", "report.xlsx"):
-        assert (tmp_path / "r" / name).is_file()
+    for name in ("report.html", "report.xlsx"):  # --out is the parent: r/<test name>/
+        assert (tmp_path / "r" / "same" / name).is_file()
 
 
 def test_a_20_percent_gain_fails_with_exit_4(invoke, tmp_path, histories):
@@ -97,8 +97,8 @@ def test_batch_names_the_broken_test_and_reports_the_rest(invoke, tmp_path, hist
     assert result.exit_code == 4, result.output  # one test could not be validated
     assert "good: passed" in result.output
     assert "broken: error" in result.output
-    assert (tmp_path / "b" / "index.html").is_file()
-    assert (tmp_path / "b" / "summary.xlsx").is_file()
+    assert (tmp_path / "b" / "batch" / "index.html").is_file()  # --out is the parent
+    assert (tmp_path / "b" / "batch" / "summary.xlsx").is_file()
 
 
 def test_exactly_one_mode(invoke, tmp_path):
