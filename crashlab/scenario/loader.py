@@ -427,12 +427,16 @@ MAX_PULSE_FILE_BYTES = 10_000_000  # a 10 kHz pulse of 1 s is about 200 kB
 def _check_pulse_table(params: dict[str, Parameter], raw: dict[str, _Raw]) -> None:
     """The sled pulse CSV and its units, checked at load time so that an error names the
     field; the file's text is never quoted (it may be any file the user pointed at)."""
-    for p, expected in (("sled.pulse_time_unit", "s"), ("sled.pulse_acceleration_unit", "m/s^2")):
+    for p, expected, (lo, hi) in (
+        ("sled.pulse_time_unit", "s", (1e-9, 1e4)),  # ns to hours
+        ("sled.pulse_acceleration_unit", "m/s^2", (1e-6, 1e6)),
+    ):
         unit = str(params[p].value).strip()
         value = parse_quantity(f"1 {unit}", expected, file=raw[p].origin, field=p)
-        if value <= 0 or not math.isfinite(1.0 / value) or value > 1e12:
+        if not lo <= value <= hi:
             raise ScenarioError(
-                f"expected a unit of {expected} of a usable size, got '{unit}'",
+                f"one '{unit}' is {value:g} {expected}, outside {lo:g} to {hi:g} {expected}; "
+                f"expected a unit such as {'s or ms' if expected == 's' else 'g or m/s^2'}",
                 file=raw[p].origin,
                 field=p,
             )
