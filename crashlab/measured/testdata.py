@@ -57,6 +57,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -180,10 +181,19 @@ def expected_unit(quantity: str) -> str | None:
     return None
 
 
+_SUPERSCRIPTS = str.maketrans("⁰¹²³⁴⁵⁶⁷⁸⁹⁻", "0123456789-")
+_SUPERSCRIPT_POWER = re.compile(r"[⁻]?[⁰¹²³⁴⁵⁶⁷⁸⁹]+")
+# "s2", "m / s2", "s-2" (pyisomme, many lab files): a letter directly followed by a power
+_BARE_POWER = re.compile(r"(?<=[A-Za-z])(-?[1-4])(?![0-9.])")
+
+
 def _unit_text(unit: str) -> str:
+    """A unit as written in lab files, pint or pyisomme, in a spelling pint reads."""
     text = unit.strip()
     text = UNIT_ALIASES.get(text, text)
-    return text.replace("µ", "u").replace("μ", "u").replace("²", "^2").replace("³", "^3")
+    text = text.replace("µ", "u").replace("μ", "u").replace("·", "*").replace("⋅", "*")
+    text = _SUPERSCRIPT_POWER.sub(lambda m: "^" + m.group(0).translate(_SUPERSCRIPTS), text)
+    return _BARE_POWER.sub(r"^\1", text)
 
 
 def si_factor(unit: str, si_unit: str, *, file: Path | str, field: str) -> float:
