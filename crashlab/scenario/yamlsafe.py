@@ -41,7 +41,12 @@ class YamlProblem(Exception):
     """A YAML text that crashlab refuses: ``message`` says why (with the line if known)."""
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
+# libyaml's parser where PyYAML has it (5-10x faster than the pure-Python scanner; a scenario
+# is read once per run, a study's base once per worker)
+_SafeLoader: type = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _UniqueKeyLoader(_SafeLoader):  # type: ignore[misc, valid-type]
     """SafeLoader that rejects duplicate keys (safe_load silently keeps the last one)."""
 
 

@@ -54,7 +54,9 @@ def test_few_aliases_are_fine() -> None:
 
 
 def test_deep_nesting_is_one_error() -> None:
-    with pytest.raises(YamlProblem, match="nested more than"):
+    # libyaml stops at 1000 levels itself, the pure-Python parser would recurse: either way one
+    # message about nesting
+    with pytest.raises(YamlProblem, match="nest"):
         load_yaml("[" * 5000 + "]" * 5000)
     with pytest.raises(YamlProblem, match="nested more than"):
         load_yaml("a:\n" + "".join(f"{'  ' * i}k{i}:\n" for i in range(1, 60)) + "  " * 60 + "1")
