@@ -170,7 +170,8 @@ def test_sweep_survives_a_fault_then_resumes(case: int, tmp_path: Path) -> None:
     # in the next run, or while the outputs are written), a random fraction of a run later
     after = rng.randint(0, RUNS)
     extra = rng.uniform(*START_WINDOW) if after == 0 else rng.uniform(0.0, RUN_TIME)
-    store = out / STORE_FILE
+    folder = out / "faults"  # --out is the parent of the study's own folder
+    store = folder / STORE_FILE
     code, err = _fault_after_runs(proc, store, kind, after, extra)
     _check_exit(code, err, kind)
     before = _rows(store) if store.exists() else {}
@@ -183,7 +184,7 @@ def test_sweep_survives_a_fault_then_resumes(case: int, tmp_path: Path) -> None:
         with base.open("a", encoding="utf-8") as f:
             f.write("# edited after the fault\n")
     study = load_study(study_file)
-    again = execute(study, out, scheduler="serial", resume=True)
+    again = execute(study, folder, scheduler="serial", resume=True)
     after = _rows(store)
     _integrity(store)
     # a half-written spreadsheet or history of the killed process is gone

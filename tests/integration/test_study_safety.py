@@ -52,12 +52,12 @@ def sweep(*args: object):
 
 def test_a_folder_that_is_not_a_study_is_never_touched(tmp_path: Path) -> None:
     study = write_study(tmp_path, REAR_33, TWO_RUNS)
-    out = tmp_path / "mine"
+    out = tmp_path / "mine" / "safety"  # --out mine: the study's own folder is mine/safety
     (out / "histories").mkdir(parents=True)
     (out / "histories" / "2024-crash-log.txt").write_text("precious", "utf-8")
     (out / "sweep.xlsx").write_text("not a workbook of crashlab's", "utf-8")
     before = tree(out)
-    result = sweep(study, "--out", out)
+    result = sweep(study, "--out", out.parent)
     assert result.exit_code == 2, result.output
     assert "not a crashlab study folder" in result.stderr and str(out) in result.stderr
     assert tree(out) == before and sorted(p.name for p in out.iterdir()) == [
@@ -66,7 +66,7 @@ def test_a_folder_that_is_not_a_study_is_never_touched(tmp_path: Path) -> None:
     ]
     # a file called study.sqlite that is not crashlab's store is refused as well
     (out / STORE_FILE).write_text("my notes", "utf-8")
-    result = sweep(study, "--out", out)
+    result = sweep(study, "--out", out.parent)
     assert result.exit_code == 2 and "not a crashlab study store" in result.stderr
 
 
@@ -74,8 +74,8 @@ def test_a_folder_that_is_not_a_study_is_never_touched(tmp_path: Path) -> None:
 def finished(tmp_path_factory: pytest.TempPathFactory):
     folder = tmp_path_factory.mktemp("finished")
     study = write_study(folder, REAR_33, TWO_RUNS)
-    out = folder / "out"
-    result = sweep(study, "--out", out)
+    out = folder / "out" / "safety"
+    result = sweep(study, "--out", out.parent)
     assert result.exit_code == 0, result.output
     return study, out
 
@@ -83,7 +83,7 @@ def finished(tmp_path_factory: pytest.TempPathFactory):
 def test_rerun_without_resume_is_refused_and_keeps_the_store(finished) -> None:
     study, out = finished
     before = tree(out)
-    result = sweep(study, "--out", out)
+    result = sweep(study, "--out", out.parent)
     assert result.exit_code == 2, result.output
     line = result.stderr.strip()
     assert line.count("\n") == 0 and line.startswith("Error: ")
@@ -93,10 +93,10 @@ def test_rerun_without_resume_is_refused_and_keeps_the_store(finished) -> None:
 
 def test_overwrite_moves_the_old_study_aside(finished, tmp_path: Path) -> None:
     study, out = finished
-    copy = tmp_path / "out"
+    copy = tmp_path / "copy" / "safety"
     shutil.copytree(out, copy)
     old_rows, old_files = rows(copy), tree(copy)
-    result = sweep(study, "--out", copy, "--overwrite")
+    result = sweep(study, "--out", copy.parent, "--overwrite")
     assert result.exit_code == 0, result.output
     previous = [p for p in copy.iterdir() if p.name.startswith("previous-")]
     assert len(previous) == 1 and "moved to" in result.stderr and previous[0].name in result.stderr
@@ -107,7 +107,7 @@ def test_overwrite_moves_the_old_study_aside(finished, tmp_path: Path) -> None:
     new_rows = rows(copy)
     assert [r[0] for r in new_rows] == [r[0] for r in old_rows]  # the same runs, solved anew
     assert all(n[2] > o[2] for n, o in zip(new_rows, old_rows, strict=True))
-    assert sweep(study, "--out", copy, "--overwrite", "--resume").exit_code == 2
+    assert sweep(study, "--out", copy.parent, "--overwrite", "--resume").exit_code == 2
 
 
 LOCKER = """
@@ -129,7 +129,7 @@ def test_one_study_at_a_time_and_a_killed_one_leaves_no_lock(finished, tmp_path)
         before = tree(out)
         with pytest.raises(StudyError, match=f"another crashlab study is running.*{proc.pid}"):
             execute(load_study(study), out, scheduler="serial", resume=True)
-        result = sweep(study, "--out", out, "--resume")
+        result = sweep(study, "--out", out.parent, "--resume")
         assert result.exit_code == 2 and "another crashlab study" in result.stderr
         assert tree(out) == before
     finally:
