@@ -466,7 +466,10 @@ def _study_command(
     try:
         from crashlab import study as studies
 
-        runner = studies.run_study if kind == "study" else studies.run_sweep
+        if kind == "calibrate":
+            from crashlab.study.calibrate import run_calibration as runner
+        else:
+            runner = studies.run_study if kind == "study" else studies.run_sweep
         kwargs = dict(
             scheduler=scheduler,
             resume=resume,
@@ -509,6 +512,10 @@ def _study_command(
             interrupted=f"interrupted; finished runs are kept (rerun with --resume): {out or ''}",
         )
     if quiet:
+        return
+    if kind == "calibrate":
+        for line in result.lines():
+            typer.echo(line)
         return
     frame = result.frame
     failed = int((frame["status"] != "ok").sum()) if "status" in frame else 0
@@ -571,6 +578,13 @@ app.command("study")(
 )
 app.command("sweep")(
     _study_cli("sweep", "Run a parameter sweep on Dask: sweep.xlsx, best runs, sensitivity, plots.")
+)
+app.command("calibrate")(
+    _study_cli(
+        "calibrate",
+        "Identify scenario parameters against targets or measured curves (Optuna on Dask): "
+        "calibration.xlsx, convergence and Pareto plots, the calibrated scenario YAML.",
+    )
 )
 
 
