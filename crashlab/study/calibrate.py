@@ -41,6 +41,7 @@ writes the outputs for it and re-raises.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -78,8 +79,6 @@ METHODS = ("tpe", "nsga2", "cmaes", "random")
 SCALES = ("linear", "log")
 VALIDATION_METRICS = ("wape", "nrmse", "mape", "peak_error_percent", "iso18571_overall")
 DEFAULT_BATCH = 4  # points asked per round; part of the replay, so not tied to the worker count
-# the history the time zero of a vehicle test comes from (crashlab.signals._first_contact)
-_CONTACT_COLUMN = "contact_vehicle_vehicle"
 _VALIDATION_PREFIX = "validation:"
 
 _TOP_KEYS = (
@@ -297,8 +296,18 @@ def load_calibration(path: str | Path) -> Calibration:
     """Read and validate a calibration file (paths relative to it); CalibrationError if bad.
 
     ``targets_file`` defaults to ``validation_data/paper_targets.yaml`` in the working
-    directory, as ``crashlab reproduce`` reads it.
+    directory, as ``crashlab reproduce`` reads it. A bad test folder of a validation objective
+    raises MeasuredDataError (naming the test's file), a bad targets file ScenarioError.
     """
+    try:
+        return _load(Path(path))
+    except CalibrationError:
+        raise
+    except StudyError as exc:  # the study loader's helpers: same file, same field
+        raise _err(exc.detail, Path(path), exc.field) from None
+
+
+def _load(path: Path) -> Calibration:
     from crashlab.reproduction import DEFAULT_TARGETS, load_targets
 
     file = Path(path)
@@ -460,25 +469,24 @@ def targets_objective(objective: Objective, values: dict[str, float]) -> float:
     return float(np.sqrt(np.sum(weights * errors**2) / np.sum(weights)))
 
 
-class _HistoryRun:
-    """Kept histories of a run, shaped as crashlab.validation.compare reads a RunResult."""
+@dataclass(frozen=True)
+class ValidationMetrics:
+    """The validation objectives of one case, computed on the worker from its RunResult
+    (crashlab.study.runner.run_one's ``postprocess``); picklable, tests included."""
 
-    def __init__(self, arrays: dict[str, np.ndarray], first_contact: float | None, scenario: Any):
-        self.time_histories = pd.DataFrame({k: v for k, v in arrays.items() if k != "_units"})
-        self.events = {"first_contact_time": first_contact}
-        self.scenario = scenario
+    objectives: tuple[Objective, ...]
+    tests: tuple[Any, ...]  # MeasuredTest of each objective
 
-
-def first_contact(arrays: dict[str, np.ndarray], scenario: Any) -> float | None:
-    """Time zero [s] of a run, as crashlab.signals computes it: the start of a sled's pulse,
-    else the first sample with a vehicle-vehicle contact force."""
-    if scenario["collision.type"] == "sled":
-        return float(scenario["sled.start_time"])
-    force = arrays.get(_CONTACT_COLUMN)
-    if force is None:
-        return None
-    hits = np.nonzero(force > 0.0)[0]
-    return float(arrays["time"][hits[0]]) if hits.size else None
+    def __call__(self, result: Any) -> dict[str, tuple[float, str]]:
+        out = {}
+        for o, test in zip(self.objectives, self.tests, strict=True):
+            try:
+                value = validation_value(o, test, result)
+            except CrashlabError:  # e.g. no overlap with the test: the evaluation is undefined
+                value = float("nan")
+            unit = "" if o.metric == "iso18571_overall" else "%"
+            out[f"{_VALIDATION_PREFIX}{o.name}"] = (value, unit)
+        return out
 
 
 def validation_value(objective: Objective, test: Any, run: Any) -> float:
@@ -566,8 +574,19 @@ def _distributions(cal: Calibration) -> dict[str, Any]:
     return {p.path: FloatDistribution(p.low, p.high, log=p.scale == "log") for p in cal.parameters}
 
 
+def _test_digest(test: Any) -> str:
+    """sha256 (16 hex) of a measured test's curves as read (SI), so changed data are rerun."""
+    h = hashlib.sha256()
+    for name, ch in sorted(test.channels.items()):
+        h.update(name.encode())
+        h.update(np.ascontiguousarray(ch.time, dtype=float).tobytes())
+        h.update(np.ascontiguousarray(ch.values, dtype=float).tobytes())
+    h.update(json.dumps(test.time_zero, sort_keys=True, default=str).encode())
+    return h.hexdigest()[:16]
+
+
 def _case_setup(cal: Calibration) -> dict[str, dict[str, Any]]:
-    """Per case: absolute base path, fixed overrides, base hash, validations, history columns."""
+    """Per case: absolute base path, fixed overrides, base hash, validation metrics, id tag."""
     from crashlab.measured import load_test
     from crashlab.scenario import load_scenario
 
@@ -578,59 +597,27 @@ def _case_setup(cal: Calibration) -> dict[str, dict[str, Any]]:
         fixed = list(cal.fixed)
         for o in validations:  # a test's own overrides (e.g. its measured impact speed)
             fixed += [x for x in tests[o.name].overrides if x not in fixed]
-        fixed_t = tuple(fixed)
         base = str(Path(path).resolve())
-        scenario = load_scenario(base, list(fixed_t))  # ScenarioError names the file and field
-        columns: list[str] = [_CONTACT_COLUMN] if validations else []
-        tag: list[str] = []
-        for o in validations:
-            test = tests[o.name]
-            columns += [c for c in (o.channels or tuple(test.channels)) if c not in columns]
-            stamp = os.stat(test.metadata_file).st_mtime_ns
-            tag.append(
-                json.dumps(
-                    [
-                        o.name,
-                        str(Path(o.data).resolve()),
-                        o.metric,
-                        o.aggregate,
-                        list(o.channels),
-                        stamp,
-                    ]
-                )
+        scenario = load_scenario(base, fixed)  # ScenarioError names the file and the field
+        tags = [
+            json.dumps(
+                [o.name, o.metric, o.aggregate, list(o.channels), _test_digest(tests[o.name])]
             )
+            for o in validations
+        ]
         setup[case] = {
             "base": base,
-            "fixed": fixed_t,
+            "fixed": tuple(fixed),
             "hash": scenario.hash(),
-            "scenario": scenario,
-            "validations": validations,
-            "tests": {o.name: tests[o.name] for o in validations},
-            "histories": tuple(columns),
-            # the validation settings enter the run id: a changed metric is not read back
-            "id_fixed": fixed_t + tuple(f"#validation={t}" for t in tag),
+            "postprocess": (
+                ValidationMetrics(tuple(validations), tuple(tests[o.name] for o in validations))
+                if validations
+                else None
+            ),
+            # the validation settings and data enter the run id: a changed metric is rerun
+            "id_fixed": tuple(fixed) + tuple(f"#validation={t}" for t in tags),
         }
     return setup
-
-
-def _finish_row(setup: dict[str, Any], res: dict[str, Any]) -> None:
-    """Turn a validation case's histories into its metric values (kept in the summary)."""
-    arrays = res.pop("histories", None)
-    if not setup["validations"] or res["status"] != "ok":
-        return
-    run = _HistoryRun(
-        arrays or {}, first_contact(arrays or {}, setup["scenario"]), setup["scenario"]
-    )
-    for o in setup["validations"]:
-        try:
-            value = validation_value(o, setup["tests"][o.name], run)
-        except CrashlabError as exc:
-            res["status"], res["error"] = "invalid", f"{type(exc).__name__}: {exc}"
-            return
-        res["summary"][f"{_VALIDATION_PREFIX}{o.name}"] = value
-        res["units"][f"{_VALIDATION_PREFIX}{o.name}"] = (
-            "" if o.metric == "iso18571_overall" else "%"
-        )
 
 
 def _lost(exc: BaseException) -> dict[str, Any]:
@@ -799,7 +786,6 @@ def calibrate(
                     res: dict[str, Any],
                     rows: dict[str, dict[str, Any]] = rows,
                 ) -> None:
-                    _finish_row(setup[c], res)
                     _check_outputs(cal, c, res, checked)
                     row = {"run_id": rid, "index": index, "overrides": overrides, **res}
                     store.put(row)
@@ -812,7 +798,9 @@ def calibrate(
                 if scheduler == SERIAL:
                     for c, rid, overrides, index in todo:
                         s = setup[c]
-                        res = run_one(s["base"], s["fixed"], overrides, s["hash"], s["histories"])
+                        res = run_one(
+                            s["base"], s["fixed"], overrides, s["hash"], (), None, s["postprocess"]
+                        )
                         record(c, rid, overrides, index, res)
                 elif todo:
                     if client is None:
@@ -883,7 +871,9 @@ def _run_batch(
                 s["fixed"],
                 overrides,
                 s["hash"],
-                s["histories"],
+                (),
+                None,
+                s["postprocess"],
                 key=f"crashlab-run-{rid}",
                 pure=False,
             )

@@ -94,8 +94,13 @@ def run_one(
     expected_base_hash: str | None = None,
     histories: tuple[str, ...] = (),
     history_rate: float | None = None,
+    postprocess: Callable[[Any], dict[str, tuple[float, str]]] | None = None,
 ) -> dict[str, Any]:
     """Load, simulate and summarise one run; never raises for a bad run.
+
+    ``postprocess(result)`` (picklable), if given, adds name -> (value, unit) entries to the
+    summary of a complete run, computed here on the worker from the RunResult (the metrics of
+    a calibration's validation objectives).
 
     Returns a dict: ``status`` (ok/failed/invalid/error, see store.STATUSES), ``error`` text,
     ``summary`` (name -> value in its unit), ``units``, ``columns`` (time-history names),
@@ -127,6 +132,9 @@ def run_one(
         out["model_time"] = float(sum(result.wall_times.values()))
         if not result.complete:
             out["status"], out["error"] = "failed", str(result.failure)
+        elif postprocess is not None:
+            for name, (value, unit) in postprocess(result).items():
+                out["summary"][name], out["units"][name] = float(value), unit
         if histories:
             out["histories"] = _histories(result, histories, history_rate)
     except (ScenarioError, ModelError) as exc:
