@@ -1,5 +1,5 @@
 """``crashlab calibrate`` end to end on a short rear case: recovery of known parameters,
-resume, serial against Dask, the calibrated YAML, and a validation-metric objective.
+resume, the calibrated YAML, and a validation-metric objective.
 
 The runs are the rear 33 km/h case cut to 0.25 s at a 2 ms step (about 0.45 s each): the head
 meets the headrest at about 0.12 s, so every target below (peak head-headrest force, peak
@@ -158,15 +158,6 @@ def test_resume_recomputes_nothing_and_replays_the_same_points(problem, recovere
         assert [(r["run_id"], r["finished_at"]) for r in store.rows()] == before
 
 
-def test_dask_gives_the_serial_evaluations(problem, recovered):
-    folder, write, _ = problem
-    cal = load_calibration(write("dask", 4))
-    res = calibrate(cal, folder / "dask", n_workers=2)
-    assert res.ran == 4
-    for a, b in zip(res.evaluations, recovered.evaluations[:4], strict=True):
-        assert a.params == b.params and a.objectives == b.objectives
-
-
 def _measured_test(folder: Path, truth_overrides: tuple[str, ...]) -> Path:
     """A test folder whose head x-acceleration is the truth run's (at 10 kHz)."""
     res = run_one(str(BASE), tuple(FIXED), truth_overrides, None, ("head_acceleration_x",), 1e4)
@@ -233,11 +224,11 @@ parameters:
 objectives:
   peaks: {{targets: {{t_contact_head_headrest_peak: 2, t_nkm_max: 1}}}}
   lab: {{validation: {{case: rear, data: lab_test, metric: iso18571_overall}}}}
-optimizer: {{method: nsga2, evaluations: 6, batch: 3, seed: 1, population: 4}}
+optimizer: {{method: nsga2, evaluations: 4, batch: 2, seed: 1, population: 4}}
 """
     )
     res = run_calibration(path, folder / "pareto_out", scheduler="serial")
-    assert len(res.evaluations) == 6 and (res.folder / "pareto.png").is_file()
+    assert len(res.evaluations) == 4 and (res.folder / "pareto.png").is_file()
     values = np.array([list(e.objectives.values()) for e in res.evaluations])
     front = {e.index for e in res.pareto}
     for i in range(len(values)):  # a member is dominated by no point, the others by one

@@ -1,0 +1,142 @@
+"""On-demand benchmark of ``crashlab calibrate``: 4 parameters, 200 evaluations, 2 workers.
+
+Run from anywhere (paths are resolved against the repository)::
+
+    python benchmarks/bench_calibrate.py [--evaluations 200] [--workers 2] [--methods tpe cmaes]
+
+The problem has a known answer: one run of the rear 33 km/h case (cut to 0.25 s at a 2 ms
+step, about 0.45 s a run; the head meets the headrest at about 0.12 s) with known values of
+four parameters (head-headrest contact stiffness and damping, neck stiffness, backset) gives
+the targets: seven summary values of that run (peak head acceleration and head-headrest force,
+head-torso rotation, Nkm, NIC, rebound velocity, start of head-restraint contact), each with a
+5% tolerance. Each method then calibrates the four parameters from bounds 2-8 times wide
+against those targets with the same budget, batch (4) and seed, on a local Dask cluster of
+``--workers`` processes; ``random`` (Optuna's RandomSampler) is the baseline. Not a pytest
+test. Prints a plain-text report and writes it as JSON to ``<out>/bench_calibrate.json``.
+
+Reported per method
+  - wall time of the calibration (cluster start included, it is part of a calibration)
+  - the best objective (RMS target deviation in tolerance half-widths; 0 is the truth run)
+    and the evaluation at which the best was found
+  - each parameter's error at the best point, in % of its true value, and the largest
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from crashlab.study.calibrate import load_calibration, run_calibration  # noqa: E402
+from crashlab.study.runner import run_one  # noqa: E402
+
+BASE = ROOT / "scenarios" / "rear_33kmh.yaml"
+FIXED = ["collision.duration=0.25 s", "solver.step=2 ms", "output.kinematics_times=[0.1 s]"]
+# path: (true value, unit, bounds, scale); the truth is off the centre of every bound
+PARAMETERS = {
+    "contacts.head_headrest.stiffness": (22.0, "kN/m", (5, 40), "log"),
+    "contacts.head_headrest.damping": (180.0, "N*s/m", (30, 600), "log"),
+    "occupant.neck_stiffness": (1.7, "N*m/deg", (1, 4), "linear"),
+    "interior.backset": (45.0, "mm", (20, 100), "linear"),
+}
+TARGETS = (
+    "head_acceleration_resultant_peak",
+    "contact_head_headrest_peak",
+    "head_torso_rotation_peak",
+    "nkm_max",
+    "nic_max",
+    "head_rebound_velocity",
+    "head_restraint_contact_start",
+)
+
+
+def write_problem(folder: Path, evaluations: int, method: str) -> Path:
+    truth = run_one(
+        str(BASE),
+        tuple(FIXED),
+        tuple(f"{p}={v!r} {u}" for p, (v, u, _, _) in PARAMETERS.items()),
+    )
+    assert truth["status"] == "ok", truth["error"]
+    targets = [
+        {
+            "id": q,
+            "scenario": "rear",
+            "quantity": q,
+            "value": truth["summary"][q],
+            "unit": truth["units"][q],
+            "tolerance": {"relative": 0.05},
+            "source": "the benchmark's truth run",
+        }
+        for q in TARGETS
+    ]
+    (folder / "targets.yaml").write_text(yaml.safe_dump({"targets": targets}))
+    cal = {
+        "name": f"bench_{method}",
+        "cases": {"rear": str(BASE)},
+        "targets_file": "targets.yaml",
+        "fixed": FIXED,
+        "parameters": {
+            p: {"range": [f"{lo} {u}", f"{hi} {u}"], "scale": s}
+            for p, (_, u, (lo, hi), s) in PARAMETERS.items()
+        },
+        "objectives": {"fit": {"targets": list(TARGETS)}},
+        "optimizer": {"method": method, "evaluations": evaluations, "batch": 4, "seed": 1},
+    }
+    path = folder / f"{method}.yaml"
+    path.write_text(yaml.safe_dump(cal, sort_keys=False))
+    return path
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--evaluations", type=int, default=200)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--methods", nargs="+", default=["tpe", "cmaes", "random"])
+    ap.add_argument("--out", type=Path, default=None)
+    args = ap.parse_args()
+    out = args.out or Path(tempfile.mkdtemp(prefix="bench_calibrate_"))
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"load average at start: {os.getloadavg()}", flush=True)
+    report: dict = {"evaluations": args.evaluations, "workers": args.workers, "methods": {}}
+    for method in args.methods:
+        path = write_problem(out, args.evaluations, method)
+        t0 = time.perf_counter()
+        res = run_calibration(
+            load_calibration(path), out / method, n_workers=args.workers, plots=True
+        )
+        wall = time.perf_counter() - t0
+        best = res.best
+        assert best is not None
+        errors = {p: 100.0 * (best.params[p] - v) / v for p, (v, _, _, _) in PARAMETERS.items()}
+        entry = {
+            "wall_time_s": wall,
+            "runs_computed": res.ran,
+            "best_objective": best.objectives["fit"],
+            "best_at_evaluation": best.index,
+            "parameter_error_percent": errors,
+            "largest_parameter_error_percent": max(abs(e) for e in errors.values()),
+        }
+        report["methods"][method] = entry
+        print(
+            f"{method:7s} {wall:7.1f} s  {res.ran} runs  best {best.objectives['fit']:.3f}"
+            f" (evaluation {best.index})  parameter errors "
+            + ", ".join(f"{p.split('.')[-1]} {e:+.1f}%" for p, e in errors.items()),
+            flush=True,
+        )
+    print(f"load average at end: {os.getloadavg()}")
+    report["load_average_end"] = os.getloadavg()
+    (out / "bench_calibrate.json").write_text(json.dumps(report, indent=2))
+    print(f"report: {out / 'bench_calibrate.json'}")
+
+
+if __name__ == "__main__":
+    main()
