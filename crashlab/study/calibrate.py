@@ -1061,7 +1061,12 @@ def plot_convergence(res: CalibrationResult, path: Path) -> Path:
         )
         ax.set_ylabel(o.name)
         if np.nanmin(v, initial=np.inf) > 0 and np.isfinite(v).sum() > 1:
+            from matplotlib.ticker import FuncFormatter
+
             ax.set_yscale("log")
+            plain = FuncFormatter(lambda v, _: f"{v:g}")  # 0.6, not 6 x 10^-1
+            ax.yaxis.set_major_formatter(plain)
+            ax.yaxis.set_minor_formatter(plain)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     axes[-1].set_xlabel("evaluation")
