@@ -579,13 +579,27 @@ app.command("study")(
 app.command("sweep")(
     _study_cli("sweep", "Run a parameter sweep on Dask: sweep.xlsx, best runs, sensitivity, plots.")
 )
-app.command("calibrate")(
-    _study_cli(
-        "calibrate",
-        "Identify scenario parameters against targets or measured curves (Optuna on Dask): "
-        "calibration.xlsx, convergence and Pareto plots, the calibrated scenario YAML.",
-    )
-)
+CalibrationArgument = Annotated[
+    Path, typer.Argument(metavar="CALIBRATION", help="Calibration YAML file.")
+]
+
+
+@app.command("calibrate")
+def calibrate(
+    ctx: typer.Context,
+    calibration_file: CalibrationArgument,
+    out: OutOption = None,
+    scheduler: SchedulerOption = None,
+    workers: WorkersOption = None,
+    resume: ResumeOption = False,
+    retry_failed: RetryOption = False,
+    plots: PlotsOption = True,
+    quiet: QuietOption = False,
+) -> None:
+    """Identify scenario parameters against paper targets or measured curves (Optuna on Dask):
+    calibration.xlsx, convergence and Pareto plots, the calibrated scenario YAML."""
+    options = (scheduler, workers, resume, retry_failed, plots, quiet)
+    _study_command(ctx, "calibrate", calibration_file, out, *options)
 
 
 def cli() -> None:

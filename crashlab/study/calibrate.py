@@ -723,9 +723,9 @@ def calibrate(
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     t0 = time.perf_counter()
+    setup = _case_setup(cal)  # a bad case or override stops here, before anything is written
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
-    setup = _case_setup(cal)
     names = list(cal.cases)
     study = optuna.create_study(
         directions=["minimize"] * len(cal.objectives), sampler=_sampler(cal)
