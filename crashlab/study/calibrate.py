@@ -515,7 +515,6 @@ class Evaluation:
     status: str  # ok, or the worst status of its runs (failed/invalid/error), or incomplete
     objectives: dict[str, float]  # name -> value (NaN if not ok)
     target_values: dict[str, float]  # target id -> value [target unit]
-    reused: int = 0  # runs read back from the store
 
 
 @dataclass

@@ -142,8 +142,14 @@ def test_resume_recomputes_nothing_and_replays_the_same_points(problem, recovere
         if done == 5:
             raise KeyboardInterrupt
 
-    first = calibrate(cal, out, scheduler="serial", on_progress=stop_after_five)
-    assert first.interrupted and first.ran == 5 and len(first.evaluations) == 4
+    # Ctrl-C: what finished is kept and written, then the interrupt goes on (the CLI: exit 130)
+    with pytest.raises(KeyboardInterrupt):
+        run_calibration(cal, out, scheduler="serial", on_progress=stop_after_five)
+    import pandas as pd
+
+    assert len(pd.read_excel(out / "calibration.xlsx", sheet_name="evaluations")) == 4
+    with Store(out / STORE_FILE) as store:
+        assert len(list(store.rows())) == 5
     second = calibrate(cal, out, scheduler="serial", resume=True)
     # the four runs of the first batch and the one of the second come from the store
     assert (second.ran, second.reused) == (3, 5) and not second.interrupted
