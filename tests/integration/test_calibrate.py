@@ -85,16 +85,18 @@ def problem(tmp_path_factory: pytest.TempPathFactory):
 @pytest.fixture(scope="module")
 def recovered(problem):
     folder, write, _ = problem
-    return run_calibration(write("recover", 48), folder / "out", scheduler="serial")
+    return run_calibration(write("recover", 40), folder / "out", scheduler="serial")
 
 
 def test_calibrate_recovers_known_parameters(recovered):
     best = recovered.best
-    assert best is not None and len(recovered.evaluations) == 48
-    # Tolerance 8%: the targets move by 0.25-0.55% per 1% of either parameter (measured by
-    # finite differences at the truth), and 48 CMA-ES evaluations bring the RMS target
-    # deviation to about a third of the 5% tolerance half-width (~1.7%), which bounds the
-    # parameters to about 1.7 / 0.25 = 7%; a stiffer requirement needs a larger budget.
+    assert best is not None and len(recovered.evaluations) == 40
+    # Tolerance 8%. Finite differences (at 14 kN/m, 2.2 N*m/deg): +10% contact stiffness moves
+    # the three targets by +5.4, -1.6, -0.6%, +10% neck stiffness by -0.3, -2.5, +3.9%. With the
+    # 5% tolerance an objective of 0.5 is then a stiffness error of about 7.6% or a neck error
+    # of about 9% alone: 40 evaluations in batches of 4 get 0.37 and -5.5% / -1.9% at this seed
+    # (measured); 8% leaves room for the rounding of another machine's sampler, not for a
+    # calibration that stalls, and a tighter bound needs a larger budget (benchmarks/).
     for path, value in TRUTH.items():
         assert best.params[path] == pytest.approx(value, rel=0.08), path
     assert best.objectives["fit"] < 0.5
@@ -109,7 +111,7 @@ def test_outputs_and_calibrated_yaml_runs(recovered):
     folder = recovered.folder
     sheets = pd.read_excel(folder / "calibration.xlsx", sheet_name=None)
     assert set(sheets) == {"evaluations", "best", "pareto", "settings"}
-    assert len(sheets["evaluations"]) == 48
+    assert len(sheets["evaluations"]) == 40
     assert (folder / "convergence.png").is_file()
     assert not (folder / "pareto.png").exists()  # one objective: no front to draw
 
