@@ -10,6 +10,7 @@ of two parameters produced, so the calibration has an exact answer to find.
 from __future__ import annotations
 
 import math
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -206,15 +207,10 @@ def test_validation_objective_equals_validate_and_gives_a_pareto_front(problem):
         Objective(m, "validation", case="rear", data=test, metric=m)
         for m in ("wape", "iso18571_overall")
     )
-    res = run_one(
-        str(BASE),
-        tuple(FIXED),
-        overrides,
-        None,
-        (),
-        None,
-        ValidationMetrics(objectives, (measured, measured)),
-    )
+    metrics = ValidationMetrics(objectives, (measured, measured))
+    # it travels to the Dask workers: a pickled copy computes the same values
+    metrics = pickle.loads(pickle.dumps(metrics))
+    res = run_one(str(BASE), tuple(FIXED), overrides, None, (), None, metrics)
     for o in objectives:
         direct = compare(measured, result, criterion=Criterion(o.metric, 0.0)).criterion_value
         direct = 1 - direct if o.metric == "iso18571_overall" else direct
