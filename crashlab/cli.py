@@ -287,9 +287,7 @@ def run(
             warnings.simplefilter("ignore", PendingDeprecationWarning)
             from crashlab import pipeline
 
-            result, _files = _run_with_status(
-                pipeline, scenario, out, overrides or [], quiet, name
-            )
+            result, _files = _run_with_status(pipeline, scenario, out, overrides or [], quiet, name)
             out_dir = pipeline.default_output_dir(result.scenario, out, overrides or [], name)
     except (Exception, KeyboardInterrupt) as exc:
 
@@ -658,9 +656,16 @@ def _study_command(
         from crashlab import _shipped
         from crashlab import study as studies
 
-        runner = studies.run_study if kind == "study" else studies.run_sweep
-        # a bare name is a shipped study; --out is the parent of the study's own folder
-        study = studies.load_study(_shipped.resolve(study, "studies"))
+        if kind == "calibrate":
+            from crashlab.study.calibrate import load_calibration
+            from crashlab.study.calibrate import run_calibration as runner
+
+            study = load_calibration(study)
+        else:
+            runner = studies.run_study if kind == "study" else studies.run_sweep
+            # a bare name is a shipped study
+            study = studies.load_study(_shipped.resolve(study, "studies"))
+        # --out is the parent of the study's (or calibration's) own folder
         if scheduler not in (None, "serial"):
             from crashlab.study.scheduler import check_address
 
@@ -709,10 +714,17 @@ def _study_command(
             debug,
             interrupted=f"interrupted; finished runs are kept (rerun with --resume): {out or ''}",
         )
-    moved = result.execution.moved_aside if result.execution is not None else None
+    if kind == "calibrate":
+        moved = result.moved_aside
+    else:
+        moved = result.execution.moved_aside if result.execution is not None else None
     if moved is not None:  # said even with --quiet: files the user knew moved
         typer.echo(f"The previous study was moved to {moved}", err=True)
     if quiet:
+        return
+    if kind == "calibrate":
+        for line in result.lines():
+            typer.echo(line)
         return
     frame = result.frame
     failed = int((frame["status"] != "ok").sum()) if "status" in frame else 0
@@ -794,6 +806,27 @@ app.command("study")(
 app.command("sweep")(
     _study_cli("sweep", "Run a parameter sweep on Dask: sweep.xlsx, best runs, sensitivity, plots.")
 )
+CalibrationArgument = Annotated[
+    Path, typer.Argument(metavar="CALIBRATION", help="Calibration YAML file.")
+]
+
+
+@app.command("calibrate")
+def calibrate(
+    ctx: typer.Context,
+    calibration_file: CalibrationArgument,
+    out: OutOption = None,
+    scheduler: SchedulerOption = None,
+    workers: WorkersOption = None,
+    resume: ResumeOption = False,
+    retry_failed: RetryOption = False,
+    plots: PlotsOption = True,
+    quiet: QuietOption = False,
+) -> None:
+    """Identify scenario parameters against paper targets or measured curves (Optuna on Dask):
+    calibration.xlsx, convergence and Pareto plots, the calibrated scenario YAML."""
+    options = (scheduler, workers, resume, retry_failed, plots, quiet)
+    _study_command(ctx, "calibrate", calibration_file, out, *options)
 
 
 def cli() -> None:
