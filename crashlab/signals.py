@@ -171,6 +171,26 @@ def solver_histories(model: CrashModel, raw: RawSolution) -> tuple[pd.DataFrame,
     # stick-figure points in the vehicle-1 frame
     body = v1_tree.index["vehicle_1_body"]
     origin_1 = v1_frames.origin[body]
+    # the vehicles' CG and wheel centres in the model frame (x forward, z up, road at z = 0),
+    # for the animation
+    vehicle_frames = [("vehicle_1", v1_tree, v1_frames)]
+    if "vehicle_2" in trees:
+        v2_tree = trees["vehicle_2"]
+        v2_frames = tree_frames(v2_tree, v2.q, v2.q_t)
+        vehicle_frames.append(("vehicle_2", v2_tree, v2_frames))
+        add(
+            "vehicle_2_pitch_deg",
+            np.degrees(v2_frames.angle[v2_tree.index["vehicle_2_body"]]),
+            "deg",
+        )
+    for name, tree, tree_frames_ in vehicle_frames:
+        centre = tree_frames_.origin[tree.index[f"{name}_body"]]
+        add(f"{name}_x", centre[:, 0], "m")
+        add(f"{name}_z", centre[:, 1], "m")
+        for axle in ("front", "rear"):
+            wheel = tree_frames_.origin[tree.index[f"{name}_{axle}_wheel"]]
+            add(f"{name}_{axle}_wheel_x", wheel[:, 0], "m")
+            add(f"{name}_{axle}_wheel_z", wheel[:, 1], "m")
 
     def record(name: str, tree, tree_frames_, link: str, point: np.ndarray) -> None:
         position = point_position(tree, tree_frames_, link, point)
@@ -226,9 +246,7 @@ def upper_neck_loads(
     gravity = np.array([0.0, -p("environment.gravity")])
     # the occupant is one chain rooted at the ground: the head's angle is the sum of the
     # revolute coordinates, and so is its angular acceleration
-    revolute = [
-        i for i, link in enumerate(occ_tree.links) if link.joint == exu.JointType.RevoluteZ
-    ]
+    revolute = [i for i, link in enumerate(occ_tree.links) if link.joint == exu.JointType.RevoluteZ]
     angular_acceleration = occ.q_tt[:, revolute].sum(axis=1)
     head_angle = frames.angle[occ_tree.index["head"]]
     centre = point_position(occ_tree, frames, "head", cabin.head_com)

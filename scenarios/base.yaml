@@ -196,4 +196,9 @@ output:
   spreadsheet_sample_rate: {value: 2 kHz, source: "Section 3.1 (the paper's DAQ sampled at 2 kHz)"}
   plots: true
   isomme: true                    # also write the results as an ISO-MME test (isomme/)
+  animation: true                 # animation.mp4 of the run (README: "Animation and report page")
+  animation_frame_step: {value: 5 ms, source: "assumed: 200 frames a simulated second, played at 25 frames/s (8x slow motion); finer than the head's contact phase of about 100 ms"}
+  report: true                    # report.html: one self-contained page of the run
+  plot_dpi: 150                   # raster figures; print quality needs 150 or more
+  vector_plots: none              # none | svg | pdf: also write each figure as a vector file
   kinematics_times: [0.0, 0.05, 0.10, 0.15, 0.20, 0.30]

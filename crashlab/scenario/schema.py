@@ -245,6 +245,13 @@ SCHEMA: dict[str, Any] = {
         "spreadsheet_sample_rate": pos("Hz"),
         "plots": BOOL,
         "isomme": BOOL,
+        # the animation (animation.mp4, or .gif without an encoder) and the report page
+        "animation": BOOL,
+        "animation_frame_step": pos("s"),
+        "report": BOOL,
+        # figures: raster resolution, and an extra vector copy of each (none | svg | pdf)
+        "plot_dpi": Field("number", lo=72.0, hi=600.0),
+        "vector_plots": enum("none", "svg", "pdf"),
         # Times [s]: bare numbers are seconds, or "<number> <unit>" strings per item.
         "kinematics_times": Field("floats", unit="s", lo=0.0),
     },
