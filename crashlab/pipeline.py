@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from crashlab.errors import SolverError
-from crashlab.export import PlotWorker, write_results
+from crashlab.export import PlotWorker, visuals_wanted, write_results
 from crashlab.model.build import build_model
 from crashlab.result import RunResult
 from crashlab.scenario import Scenario, load_scenario
@@ -66,7 +66,7 @@ def run(
     scenario = load_scenario(path, overrides)
     loaded = wallclock.perf_counter()
     # the plotting process starts now so that its matplotlib import overlaps the solve
-    worker = PlotWorker() if scenario["output.plots"] else None
+    worker = PlotWorker() if visuals_wanted(scenario) else None
     try:
         result = simulate(scenario)
         result.wall_times["load"] = loaded - t0

@@ -68,6 +68,7 @@ def __getattr__(name: str) -> Any:
 
 __all__ = [
     "PlotWorker",
+    "visuals_wanted",
     "CSV_FILE",
     "ISOMME_FOLDER",
     "PLOT_FILES",
@@ -108,8 +109,8 @@ def write_results(
         result: the run (complete or partial after a solver failure).
         out_dir: results folder. An existing folder is replaced only if it is empty or holds a
             ``run.json`` (an earlier results folder); anything else raises ExportError.
-        plots_enabled: write the PNGs; ``None`` follows the scenario's ``output.plots``
-            (default True).
+        plots_enabled: write the PNGs, animation and report page; ``None`` follows the
+            scenario's ``output.plots``, ``output.animation`` and ``output.report``.
         plot_worker: a :class:`PlotWorker` started earlier (its matplotlib import then
             overlaps the solve); a new one is started otherwise.
 
@@ -121,8 +122,8 @@ def write_results(
         ExportError: a file or the folder could not be written; the previous folder is intact.
     """
     final = Path(out_dir)
-    if plots_enabled is None:
-        plots_enabled = bool(tables.scenario_value(result.scenario, "output.plots", True))
+    if plots_enabled is None:  # the figures, the animation or the report page (worker's)
+        plots_enabled = visuals_wanted(result.scenario)
     started = time.perf_counter()
     with atomic_directory(final) as tmp:
         # plots in a second process while the tables are written
@@ -169,7 +170,16 @@ def _can_fork() -> bool:
 
 
 def _write_plots(result: RunResult, folder: Path) -> list[Path]:
-    return importlib.import_module("crashlab.export.plots").write_plots(result, folder)
+    # figures, animation and report.html, as the scenario's output.* fields ask
+    return importlib.import_module("crashlab.export.plots").write_visuals(result, folder)
+
+
+def visuals_wanted(scenario: Any) -> bool:
+    """Whether the scenario asks for figures, an animation or a report page (the worker's)."""
+    return any(
+        bool(tables.scenario_value(scenario, f"output.{key}", default))
+        for key, default in (("plots", True), ("animation", False), ("report", False))
+    )
 
 
 class PlotWorker:
@@ -181,7 +191,7 @@ class PlotWorker:
     Where forking is not possible it plots in-process at ``wait()``.
     """
 
-    TIMEOUT = 120.0  # s: five PNGs take ~0.3 s; a child that takes this long is stuck
+    TIMEOUT = 300.0  # s: PNGs ~0.3 s, an animation ~2 s; a child that takes this long is stuck
 
     def __init__(self) -> None:
         self._job: tuple[RunResult, Path] | None = None

@@ -1,11 +1,13 @@
-"""PNG plots of a run (matplotlib, Agg, no pyplot).
+"""Figures of a run (matplotlib, Agg, no pyplot): PNG, and SVG or PDF on request.
 
 Figures are made with :class:`matplotlib.figure.Figure` and an Agg canvas directly, so nothing
 touches pyplot's global figure registry (no leaks in long sessions, no GUI backend, and it is
 faster). Each ``*_figure`` function builds the Figure from a RunResult (for reports); each
 ``plot_*`` function writes it as a PNG to a target path and returns the path. A plot is always
 written: a missing signal is left out, and a plot with no signal at all says "no data".
-Time axes are in milliseconds, the usual unit of crash pulses.
+Time axes are in milliseconds, the usual unit of crash pulses. PNGs are drawn at
+``output.plot_dpi`` (default 150); ``output.vector_plots: svg`` (or ``pdf``) writes a vector copy
+of each figure next to its PNG, for papers.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import matplotlib
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -31,7 +34,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from crashlab.result import RunResult
 
 PLOT_SAMPLE_RATE = 2000.0  # Hz, what the PNGs draw
-DPI = 100
+DPI = 150  # default of output.plot_dpi: print quality
 G = 9.80665  # standard gravity [m/s^2], for the secondary g axis
 DEFAULT_HEAD_RADIUS = 0.095  # [m], 50th-percentile male head, if the scenario has none
 KMH_PER_MPS = 3.6
@@ -67,11 +70,23 @@ def _figure(width: float = 6.4, height: float = 3.6, layout: str | None = None) 
     return fig
 
 
+_OUTPUT = {"dpi": DPI, "vector": "none"}  # set by write_plots from the scenario
+
+
 def _save(fig: Figure, path: str | os.PathLike[str]) -> Path:
-    """Render to PNG in memory, then write atomically (a crash never leaves half a PNG)."""
+    """Render to PNG in memory, then write atomically (a crash never leaves half a PNG); also
+    the SVG or PDF next to it when ``output.vector_plots`` asks for one."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI)
-    return atomic_write_bytes(path, buf.getvalue())
+    fig.savefig(buf, format="png", dpi=_OUTPUT["dpi"])
+    target = atomic_write_bytes(path, buf.getvalue())
+    vector = _OUTPUT["vector"]
+    if vector in ("svg", "pdf"):
+        buf = io.BytesIO()
+        # text stays text in an SVG (editable, searchable); fonts are embedded in a PDF
+        with matplotlib.rc_context({"svg.fonttype": "none"}):
+            fig.savefig(buf, format=vector)
+        atomic_write_bytes(Path(path).with_suffix(f".{vector}"), buf.getvalue())
+    return target
 
 
 def _col(result: RunResult, name: str) -> np.ndarray | None:
@@ -102,6 +117,7 @@ def _finish_time_axes(ax: Axes, ylabel: str, legend: bool) -> None:
     ax.set_xlabel("time [ms]")
     ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.3)
+    ax.tick_params(labelsize=9)
     if legend:
         ax.legend(loc="best", fontsize="small")
 
@@ -140,7 +156,9 @@ def head_acceleration_figure(result: RunResult) -> Figure:
 
     def g_axis(ax: Axes) -> None:
         ax.axhline(0.0, color="0.6", lw=0.8)
-        ax.secondary_yaxis("right", functions=(lambda a: a / G, lambda g: g * G)).set_ylabel("[g]")
+        g_axis = ax.secondary_yaxis("right", functions=(lambda a: a / G, lambda g: g * G))
+        g_axis.set_ylabel("head acceleration [g]")
+        g_axis.tick_params(labelsize=9)
 
     return _line_figure(
         result,
@@ -149,7 +167,7 @@ def head_acceleration_figure(result: RunResult) -> Figure:
             ("head_acceleration_z", "z", 1.0),
             ("head_acceleration_resultant", "resultant", 1.0),
         ],
-        "head acceleration [m/s$^2$]",
+        "head acceleration [m/s²]",
         "head acceleration",
         g_axis,
     )
@@ -183,32 +201,49 @@ def _threshold_level(threshold: float, signal: np.ndarray) -> float:
     return threshold
 
 
+def sensor_filtered(scenario: object, raw: np.ndarray | None, filtered: np.ndarray) -> bool:
+    """Whether the sensor signal is filtered (``headrest.sensor_filter_cutoff`` > 0).
+
+    Without a filter the "filtered" column is the raw signal sampled once per solver step by
+    the trigger logic: the same curve, so it is not drawn twice. A scenario without the field
+    counts as filtered where the two columns differ.
+    """
+    cutoff = scenario_value(scenario, "headrest.sensor_filter_cutoff")
+    if cutoff is not None:
+        return float(cutoff) > 0.0
+    return raw is None or not np.allclose(raw, filtered, equal_nan=True)
+
+
 def sensor_trigger_figure(result: RunResult) -> Figure:
-    """Sensor acceleration [m/s^2], raw and filtered, with the trigger threshold (dashed) and
-    the trigger time (vertical line); the title says "not triggered" if it never fired."""
+    """Sensor acceleration [m/s²] with the trigger threshold (dashed) and the trigger time
+    (vertical line); the filtered signal only where a filter is applied (without one it is the
+    raw signal, and a second line would hide the first). The title says "not triggered" if the
+    headrest never fired."""
     sc = result.scenario
     fig = _figure()
     ax = fig.add_subplot()
     t = _time_ms(result)
     raw = _col(result, "sensor_acceleration_x")
     filt = _col(result, "sensor_acceleration_x_filtered")
+    if filt is not None and not sensor_filtered(sc, raw, filt):
+        filt = None  # no filter: the "filtered" column is the raw signal as the trigger saw it
     if raw is not None:
         ax.plot(
             t,
             raw,
-            lw=0.8,
+            lw=0.8 if filt is not None else 1.3,
             color="tab:blue",
             alpha=0.45 if filt is not None else 1.0,
-            label="sensor (raw)",
+            label="sensor, raw" if filt is not None else "sensor",
         )
     if filt is not None:
-        ax.plot(t, filt, lw=1.5, color="tab:blue", label="sensor (filtered)")
+        ax.plot(t, filt, lw=1.5, color="tab:blue", label="sensor, filtered")
     signal = filt if filt is not None else raw
 
     threshold = scenario_value(sc, "headrest.threshold")
     if signal is not None and threshold is not None:
         level = _threshold_level(float(threshold), signal)
-        ax.axhline(level, color="tab:red", ls="--", lw=1.2, label=f"threshold {level:g} m/s$^2$")
+        ax.axhline(level, color="tab:red", ls="--", lw=1.2, label=f"threshold {level:g} m/s²")
     elif signal is None:
         _no_data(ax, "sensor_acceleration_x")
 
@@ -232,7 +267,7 @@ def sensor_trigger_figure(result: RunResult) -> Figure:
         mode = scenario_value(sc, "headrest.mode")
         status = "not triggered" + (" (passive headrest)" if mode == "passive" else "")
     ax.set_title(_title(result, f"sensor, {status}"))
-    _finish_time_axes(ax, "acceleration [m/s$^2$]", legend=signal is not None)
+    _finish_time_axes(ax, "sensor acceleration x [m/s²]", legend=signal is not None)
     return fig
 
 
@@ -245,7 +280,7 @@ def head_torso_rotation_figure(result: RunResult) -> Figure:
     return _line_figure(
         result,
         [("head_torso_rotation_deg", "head-torso rotation", 1.0)],
-        "head-torso rotation [deg]",
+        "head–torso rotation [°]",
         "head-torso relative rotation",
         zero,
     )
@@ -266,19 +301,83 @@ def _kinematics_indices(t: np.ndarray, times: list[float]) -> list[int]:
     return out
 
 
+def _scene(result: RunResult, times: np.ndarray | None = None) -> object | None:
+    """The animation's geometry of a run, or None where the scenario cannot give it (a run
+    without the design parameters: the stick figure is drawn instead)."""
+    from crashlab.errors import CrashlabError
+    from crashlab.export.animation import Scene
+
+    try:
+        return Scene(
+            result.scenario,
+            result.time_histories,
+            result.events.get("trigger_time"),
+            str(getattr(result.scenario, "name", "")),
+            times=np.zeros(0) if times is None else np.asarray(times, dtype=float),
+        )
+    except (KeyError, LookupError, TypeError, AttributeError, CrashlabError):
+        return None
+
+
 def kinematics_figure(result: RunResult) -> Figure:
-    """Stick figures (seat, headrest, occupant) at ``output.kinematics_times`` side by side.
+    """The seat, interior and occupant at ``output.kinematics_times`` side by side (the
+    paper's Figs. 9, 13 and 18), drawn as the animation draws them: to scale, with the model's
+    contact geometry (see :mod:`crashlab.export.animation`).
 
     Each panel is the nearest sample to a requested time, titled with that sample's time in
     ms; positions are in the vehicle-1 frame [m] (x forward, z up), equal aspect and the same
-    limits in every panel so motion is comparable. The head is a circle of radius
-    ``occupant.head_radius`` (default 0.095 m) about ``head_cg``.
+    limits in every panel. Without the design parameters (a bare result) it draws the stick
+    figure of the recorded points, the head a circle of ``occupant.head_radius``.
     """
     sc = result.scenario
     th = result.time_histories
     t = th["time"].to_numpy(dtype=np.float64)
     times = [float(x) for x in (scenario_value(sc, "output.kinematics_times") or [])]
     indices = _kinematics_indices(t, times)
+    scene = _scene(result, t[indices]) if indices else None
+    if scene is None:
+        return _stick_figure(result, indices)
+    from crashlab.export.animation import cabin_limits, draw_cabin
+
+    x_lo, x_hi, z_lo, z_hi = cabin_limits(scene)
+    n = len(indices)
+    panel_w = 2.0  # [in]
+    panel_h = panel_w * (z_hi - z_lo) / (x_hi - x_lo)
+    width, height = max(panel_w * n + 0.8, 4.0), min(panel_h + 1.4, 8.0)
+    fig = _figure(width, height, layout=None)
+    fig.subplots_adjust(
+        left=0.6 / width, right=1 - 0.1 / width, bottom=0.85 / height, top=1 - 0.55 / height,
+        wspace=0.08,
+    )  # fmt: skip
+    axes = fig.subplots(1, n, squeeze=False)[0]
+    for k, (ax, i) in enumerate(zip(axes, indices, strict=True)):
+        draw_cabin(ax, scene, k)
+        ax.set_xlim(x_lo, x_hi)
+        ax.set_ylim(z_lo, z_hi)
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_title(f"{t[i] * 1e3:.0f} ms", fontsize="medium")
+        ax.set_xlabel("x [m]")
+        ax.tick_params(labelsize=8)
+        ax.grid(True, alpha=0.25)
+        if k == 0:
+            ax.set_ylabel("z [m]")
+        else:
+            ax.tick_params(labelleft=False)
+    fig.text(
+        0.5, 0.02,
+        "pads indented by the contact penetration · dotted: infinite contact planes · "
+        "dashed: chin–chest patch · dots: point contacts",
+        ha="center", fontsize="x-small", color="0.35",
+    )  # fmt: skip
+    fig.suptitle(_title(result, "kinematics (vehicle-1 frame, x forward)"), fontsize="medium")
+    return fig
+
+
+def _stick_figure(result: RunResult, indices: list[int]) -> Figure:
+    """Stick figures of the recorded points (seat, headrest, occupant) side by side."""
+    sc = result.scenario
+    th = result.time_histories
+    t = th["time"].to_numpy(dtype=np.float64)
     head_r = float(scenario_value(sc, "occupant.head_radius", DEFAULT_HEAD_RADIUS))
 
     groups = {
@@ -373,10 +472,16 @@ def plot_kinematics(result: RunResult, path: str | os.PathLike[str]) -> Path:
 
 
 def write_plots(result: RunResult, out_dir: str | os.PathLike[str]) -> list[Path]:
-    """Write all five PNGs (``PLOT_FILES``) into ``out_dir``; return their paths."""
+    """Write all five PNGs (``PLOT_FILES``) into ``out_dir``; return their paths.
+
+    At ``output.plot_dpi`` (default 150), with an SVG or PDF copy of each where
+    ``output.vector_plots`` asks for one.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    # 2,000 samples per second are more than the ~800 px of a plot can show (and more than
+    _OUTPUT["dpi"] = float(scenario_value(result.scenario, "output.plot_dpi", DPI))
+    _OUTPUT["vector"] = str(scenario_value(result.scenario, "output.vector_plots", "none"))
+    # 2,000 samples per second are more than the ~1,000 px of a plot can show (and more than
     # the solver's own steps): drawing them instead of the 10 kHz grid halves the plot time
     thinned, _ = decimate(result.time_histories, PLOT_SAMPLE_RATE)
     result = dataclasses.replace(result, time_histories=thinned)
@@ -388,3 +493,40 @@ def write_plots(result: RunResult, out_dir: str | os.PathLike[str]) -> list[Path
         plot_head_torso_rotation(result, out / PLOT_FILES[3]),
         plot_kinematics(result, out / PLOT_FILES[4]),
     ]
+
+
+def wanted(scenario: object) -> dict[str, bool]:
+    """Which visual outputs a scenario asks for: ``plots``, ``animation``, ``report``.
+
+    A scenario without the field (an older resolved file, a test double) gets the plots only.
+    """
+    return {
+        "plots": bool(scenario_value(scenario, "output.plots", True)),
+        "animation": bool(scenario_value(scenario, "output.animation", False)),
+        "report": bool(scenario_value(scenario, "output.report", False)),
+    }
+
+
+def write_visuals(result: RunResult, out_dir: str | os.PathLike[str]) -> list[Path]:
+    """The figures, the animation and ``report.html`` the scenario asks for (:func:`wanted`),
+    in that order (the page embeds the animation). Returns the written paths (vector copies of
+    the figures are not listed: they sit next to their PNGs)."""
+    out = Path(out_dir)
+    want = wanted(result.scenario)
+    written: list[Path] = []
+    if want["plots"]:
+        written += write_plots(result, out)
+        vector = _OUTPUT["vector"]
+        if vector in ("svg", "pdf"):
+            written += [p.with_suffix(f".{vector}") for p in written if p.suffix == ".png"]
+    movie = None
+    if want["animation"] and result.time_histories.shape[0] > 1:
+        from crashlab.export.animation import write_run_animation
+
+        movie = write_run_animation(result, out)
+        written.append(movie)
+    if want["report"]:
+        from crashlab.export.page import write_run_page
+
+        written.append(write_run_page(result, out, movie))
+    return written
