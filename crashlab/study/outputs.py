@@ -8,7 +8,9 @@
 reductions, settings), ``plots/<history>_<group>.png`` overlays of each kept time history per
 group of the non-compared parameters (the paper's Figs. 19-21 for head acceleration per
 speed), ``plots/sensor_<group>.png`` (sensor signal with the trigger threshold, Fig. 17) and
-``plots/criteria_<baseline>_vs_others.png``.
+``plots/criteria_<baseline>_vs_others.png``, ``animations/<group>_<baseline>_vs_<level>.mp4``
+side by side (the paper's Fig. 18; up to :data:`MAX_PAIR_ANIMATIONS` pairs, where the base
+scenario has ``output.animation``) and ``report.html``, a self-contained page comparing the runs.
 
 Every file is written atomically; both entry points also leave ``study.sqlite`` and
 ``histories/`` in the output folder. Values are in the units the table headers state
@@ -17,8 +19,10 @@ Every file is written atomically; both entry points also leave ``study.sqlite`` 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,6 +33,8 @@ import pandas as pd
 
 import crashlab
 from crashlab.export.atomic import atomic_path, atomic_write_bytes
+from crashlab.export.page import label_text
+from crashlab.study.design import design_points
 from crashlab.study.runner import (
     UNITS_KEY,
     Execution,
@@ -45,6 +51,10 @@ STUDY_XLSX = "study.xlsx"
 PLOT_DIR = "plots"
 BEST_RUNS = 10
 SENSOR_PREFIX = "sensor_acceleration"
+ANIMATION_DIR = "animations"
+MAX_PAIR_ANIMATIONS = 12  # pairs; each costs about a run's time to render
+STUDY_PAGE = "report.html"
+PLOT_DPI = 150
 
 _META_COLUMNS = ["index", "run_id", "status", "error"]
 _TAIL_COLUMNS = ["wall_time", "model_time", "worker", "role", "sample", "histories_file"]
@@ -61,6 +71,7 @@ class StudyResult:
     execution: Execution
     sensitivity: Sensitivity | None = None
     files: dict[str, Path] = field(default_factory=dict)
+    animation_time: float = 0.0  # [s] spent drawing the pair animations
 
 
 # --------------------------------------------------------------------------------------------
@@ -179,6 +190,16 @@ def _header(column: str, units: dict[str, str]) -> str:
     return f"{column} [{unit}]" if unit else column
 
 
+def _label(column: str, units: dict[str, str]) -> str:
+    """A plot label: words and the unit's symbol (``nic_max [m²/s²]`` -> ``NIC max [m²/s²]``);
+    a parameter path keeps its last part (``collision.striker_speed`` -> ``striker speed``)."""
+    from crashlab.export.page import label_text, unit_symbol
+
+    unit = units.get(column, "")
+    words = label_text(column.rsplit(".", 1)[-1])
+    return f"{words} [{unit_symbol(unit)}]" if unit and unit != "-" else words
+
+
 def _sheet(wb: Any, title: str, frame: pd.DataFrame, units: dict[str, str] | None = None) -> None:
     from openpyxl.styles import Font
 
@@ -293,7 +314,7 @@ def _figure(width: float, height: float) -> Any:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width, height), dpi=100, layout="constrained")
+    fig = Figure(figsize=(width, height), dpi=PLOT_DPI, layout="constrained")
     FigureCanvasAgg(fig)
     return fig
 
@@ -306,7 +327,7 @@ def _save(fig: Any, path: Path) -> Path:
     with warnings.catch_warnings():
         # a one-run study's panels are too small for constrained layout: it falls back, fine
         warnings.filterwarnings("ignore", message="constrained_layout not applied")
-        fig.savefig(buf, format="png")
+        fig.savefig(buf, format="png", dpi=PLOT_DPI)
     return atomic_write_bytes(path, buf.getvalue())
 
 
@@ -342,10 +363,12 @@ def plot_output_vs_parameters(res: StudyResult, output: str, path: Path) -> Path
             )
         if cats is not None:
             ax.set_xticks(range(len(cats)), cats)
-        ax.set_xlabel(_header(par, res.units))
-        ax.set_ylabel(_header(output, res.units))
+        ax.set_xlabel(_label(par, res.units))
+        ax.set_ylabel(_label(output, res.units))
         ax.grid(alpha=0.3)
-    fig.suptitle(f"{res.study.name}: {output}")
+    # the output is every panel's y label: the title names the study only, and constrained
+    # layout keeps it clear of the panels
+    fig.suptitle(f"{res.study.name}: {label_text(output)} against each parameter", fontsize=11)
     return _save(fig, path)
 
 
@@ -369,10 +392,12 @@ def plot_sensitivity(res: StudyResult, path: Path) -> Path:
             sob = res.sensitivity.sobol
             st = sob[sob["output"] == out].set_index("parameter").loc[sub["parameter"], "ST"]
             ax.barh(y + 0.2, st.to_numpy(dtype=float), height=0.4, label="Sobol S_T")
-        ax.set_yticks(y, sub["parameter"])
+        ax.set_yticks(y, [label_text(p.rsplit(".", 1)[-1]) for p in sub["parameter"]])
+        ax.tick_params(labelsize=9)
         r2 = sub["r2"].iloc[0] if len(sub) else math.nan
-        ax.set_title(f"{out} (linear R² = {r2:.2f})", fontsize=9)
-        ax.legend(fontsize=7, loc="lower right")
+        ax.set_title(f"{label_text(out)} (linear R² = {r2:.2f})", fontsize=10)
+        ax.set_xlabel("sensitivity [–]", fontsize=9)
+        ax.legend(fontsize=8, loc="lower right")
         ax.grid(axis="x", alpha=0.3)
     return _save(fig, path)
 
@@ -388,12 +413,14 @@ def _threshold(res: StudyResult, row: pd.Series) -> float:
 
 
 def _history_label(runs: list[tuple[pd.Series, dict[str, np.ndarray]]], col: str) -> str:
+    from crashlab.export.page import unit_symbol
+
     for _, h in runs:
         names = [k for k in h if k != UNITS_KEY]
         if UNITS_KEY in h and col in names and names.index(col) < len(h[UNITS_KEY]):
             unit = str(h[UNITS_KEY][names.index(col)])
-            return f"{col} [{unit}]" if unit else col
-    return col
+            return f"{label_text(col)} [{unit_symbol(unit)}]" if unit else label_text(col)
+    return label_text(col)
 
 
 def plot_overlays(res: StudyResult, folder: Path) -> dict[str, Path]:
@@ -414,7 +441,7 @@ def plot_overlays(res: StudyResult, folder: Path) -> dict[str, Path]:
             ax = fig.add_subplot()
             for r, h in runs:
                 if col in h:
-                    ax.plot(h["time"] * 1e3, h[col], lw=1.2, label=str(r[study.compare.parameter]))
+                    ax.plot(h["time"] * 1e3, h[col], lw=1.4, label=str(r[study.compare.parameter]))
             if sensor:
                 thr = _threshold(res, sub.iloc[0])
                 for sign in (1, -1):
@@ -430,8 +457,8 @@ def plot_overlays(res: StudyResult, folder: Path) -> dict[str, Path]:
                     ax.axvline(t * 1e3, color="k", ls=":", lw=1)
             ax.set_xlabel("time [ms]")
             ax.set_ylabel(_history_label(runs, col))
-            ax.set_title(f"{study.name}: {col}, {label}", fontsize=9)
-            ax.legend(fontsize=8)
+            ax.set_title(f"{label_text(col)}, {label}", fontsize=10)
+            ax.legend(fontsize=9)
             ax.grid(alpha=0.3)
             name = f"{'sensor' if sensor else col}_{_slug(label)}"
             files[name] = _save(fig, folder / f"{name}.png")
@@ -465,11 +492,181 @@ def plot_criteria_bars(res: StudyResult, path: Path) -> Path:
                 width,
                 label=level,
             )
-        ax.set_xticks(range(len(keyed)), labels, fontsize=7)
-        ax.set_title(_header(out, res.units), fontsize=8)
+        ax.set_xticks(range(len(keyed)), [lb.replace(", ", "\n") for lb in labels], fontsize=9)
+        ax.tick_params(axis="y", labelsize=9)
+        ax.set_title(_label(out, res.units), fontsize=10)
         ax.grid(axis="y", alpha=0.3)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=8)
     return _save(fig, path)
+
+
+# --------------------------------------------------------------------------------------------
+# pair animations (Fig. 18) and the study page
+
+
+def animation_columns(study: Study) -> tuple[str, ...]:
+    """Time-history columns a run's animation is drawn from (kept per run for the pairs)."""
+    from crashlab.result import STICK_FIGURE_GROUPS
+
+    base = _base_scenario(str(study.base.resolve()), study.fixed)
+    points = [p for pts in STICK_FIGURE_GROUPS.values() for p in pts]
+    columns = [f"{p}_{a}" for p in points for a in ("x", "z")]
+    vehicles = ["vehicle_1"] if base["collision.type"] == "sled" else ["vehicle_1", "vehicle_2"]
+    for v in vehicles:
+        columns += [f"{v}_x", f"{v}_z"] + [
+            f"{v}_{axle}_wheel_{a}" for axle in ("front", "rear") for a in ("x", "z")
+        ]
+    if "vehicle_2" in vehicles:
+        columns += ["vehicle_2_pitch_deg", "contact_vehicle_vehicle"]
+    columns += [
+        "vehicle_1_pitch_deg", "head_acceleration_resultant", "sensor_acceleration_x",
+        "contact_head_headrest", "contact_upper_body_backrest_upper", "seatbelt_torso_force",
+        "headrest_actuator_force", "contact_head_dashboard", "contact_head_airbag",
+        "contact_upper_body_backrest_lower", "contact_lower_body_lower_seat_rear",
+        "contact_lower_body_lower_seat_front", "contact_lower_body_backrest",
+        "contact_upper_body_dashboard",
+    ]  # fmt: skip
+    if base["interior.airbag_enabled"] is False:
+        columns.remove("contact_head_airbag")  # the model has no airbag contact then
+    return tuple(dict.fromkeys(columns))
+
+
+def _pair_count(study: Study) -> int:
+    """Pairs (baseline, other level) the study's design has, 0 without a comparison."""
+    if study.compare is None:
+        return 0
+    levels = study.parameter(study.compare.parameter).values
+    points = design_points(study)
+    return len(points) // max(1, len(levels)) * max(0, len(levels) - 1)
+
+
+def _animation_wanted(study: Study, plots: bool) -> bool:
+    if not plots or study.compare is None:
+        return False
+    base = _base_scenario(str(study.base.resolve()), study.fixed)
+    if not base["output.animation"]:
+        return False
+    return 0 < _pair_count(study) <= MAX_PAIR_ANIMATIONS
+
+
+def _run_scene(res: StudyResult, row: pd.Series, overrides: dict[int, tuple[str, ...]]) -> Any:
+    """The animation Scene of a stored run (its scenario rebuilt from the base + overrides)."""
+    from crashlab.export.animation import Scene
+    from crashlab.study.runner import apply_overrides
+
+    base = _base_scenario(str(res.study.base.resolve()), res.study.fixed)
+    scenario = apply_overrides(base, overrides[int(row["index"])])
+    h = load_history(res.folder, row["histories_file"])
+    frame = pd.DataFrame({k: v for k, v in h.items() if k != UNITS_KEY})
+    trigger = row.get("trigger_time", math.nan)
+    trigger = float(trigger) if trigger is not None and math.isfinite(float(trigger)) else None
+    label = ", ".join(
+        _value_text(res.study, p.path, row[p.path]) for p in res.study.parameters
+    )
+    return Scene(scenario, frame, trigger, label)
+
+
+def _value_text(study: Study, path: str, value: Any) -> str:
+    unit = study.parameter(path).unit
+    text = f"{value:g}" if isinstance(value, float) else str(value)
+    return f"{text} {unit}".strip()
+
+
+def _pairs(res: StudyResult) -> list[tuple[str, str, pd.Series, pd.Series]]:
+    """(group label, level, baseline row, level row) for every complete pair."""
+    study = res.study
+    assert study.compare is not None
+    groups = _group_columns(study)
+    ok = res.frame[(res.frame["status"] == "ok") & res.frame["histories_file"].notna()]
+    keyed = ok.groupby(groups, sort=False) if groups else [((), ok)]
+    pairs = []
+    for key, sub in keyed:
+        label = _group_label(study, groups, key if isinstance(key, tuple) else (key,))
+        base = sub[sub[study.compare.parameter] == study.compare.baseline]
+        if base.empty:
+            continue
+        for _, row in sub[sub[study.compare.parameter] != study.compare.baseline].iterrows():
+            pairs.append((label, str(row[study.compare.parameter]), base.iloc[0], row))
+    return pairs
+
+
+def write_pair_animations(res: StudyResult, folder: Path) -> dict[str, Path]:
+    """``<group>_<baseline>_vs_<level>.mp4``: the baseline and the other level side by side."""
+    from crashlab.export.animation import animation_file_name, write_animation
+
+    study = res.study
+    overrides = {p.index: p.overrides for p in res.execution.points}
+    files: dict[str, Path] = {}
+    suffix = Path(animation_file_name()).suffix
+    for label, level, base_row, row in _pairs(res):
+        assert study.compare is not None
+        left, right = _run_scene(res, base_row, overrides), _run_scene(res, row, overrides)
+        name = f"{_slug(label)}_{_slug(study.compare.baseline)}_vs_{_slug(level)}"
+        title = f"{study.name}: {label}, {study.compare.baseline} | {level}"
+        files[name] = write_animation([left, right], folder / f"{name}{suffix}", title=title)
+        _PAIR_TITLES[name] = f"{label}: {study.compare.baseline} | {level}"
+    return files
+
+
+_PAIR_TITLES: dict[str, str] = {}  # file stem -> what the pair shows, for the page
+
+
+def write_study_page(res: StudyResult, path: Path, animations: dict[str, Path]) -> Path:
+    """``report.html``: the runs' table with units, reductions, the pair animations and the
+    kept curves of every run compared (see :mod:`crashlab.export.page`)."""
+    from crashlab.export.atomic import atomic_write_text
+    from crashlab.export.page import study_page_html, unit_symbol
+
+    study = res.study
+    shown = [p.path for p in study.parameters] + ["status"]
+    outputs = [o for o in _compared(res) if o in res.frame.columns]
+    if "trigger_time" in res.frame.columns and "trigger_time" not in outputs:
+        outputs.insert(0, "trigger_time")
+    header = [_label(c, res.units) if c != "status" else "status" for c in shown + outputs]
+    rows = []
+    for _, r in res.frame.iterrows():
+        cells = [str(r[c]) if not isinstance(r[c], float) else f"{r[c]:g}" for c in shown]
+        cells += [("–" if not math.isfinite(float(r[o])) else f"{float(r[o]):.4g}")
+                  if r[o] is not None else "–" for o in outputs]  # fmt: skip
+        rows.append(cells)
+    from html import escape
+
+    table = "<table><thead><tr>" + "".join(f"<th>{escape(h)}</th>" for h in header) + \
+        "</tr></thead><tbody>" + "".join(
+            "<tr>" + "".join(f"<td>{escape(c)}</td>" for c in row) + "</tr>" for row in rows
+        ) + "</tbody></table>"  # fmt: skip
+    if study.compare is not None:
+        red = reductions(study, res.frame, _compared(res))
+        red = red[red["reduction_percent"].notna()]
+        if len(red):
+            table += "<h3>Reductions against the baseline " + escape(study.compare.baseline) + \
+                " [%] (100 (1 − |level| / |baseline|); positive: lower)</h3><table><thead><tr>" \
+                "<th>group</th><th>level</th><th>output</th><th>baseline</th><th>value</th>" \
+                "<th>unit</th><th>reduction [%]</th></tr></thead><tbody>" + "".join(
+                    f"<tr><td>{escape(str(r.group))}</td><td>{escape(str(r.level))}</td>"
+                    f"<td>{escape(label_text(r.output))}</td><td>{r.baseline:.4g}</td>"
+                    f"<td>{r.value:.4g}</td><td>{escape(unit_symbol(res.units.get(r.output, '')))}"
+                    f"</td><td>{r.reduction_percent:+.1f}</td></tr>"
+                    for r in red.itertuples(index=False)
+                ) + "</tbody></table>"  # fmt: skip
+    runs = []
+    ok = res.frame[(res.frame["status"] == "ok") & res.frame["histories_file"].notna()]
+    base = _base_scenario(str(study.base.resolve()), study.fixed)
+    for _, r in ok.iterrows():
+        h = load_history(res.folder, r["histories_file"])
+        frame = pd.DataFrame({k: v for k, v in h.items() if k != UNITS_KEY})
+        trig = r.get("trigger_time", math.nan)
+        trig = float(trig) if trig is not None and math.isfinite(float(trig)) else None
+        label = ", ".join(_value_text(study, p.path, r[p.path]) for p in study.parameters)
+        runs.append((label, frame, trig, base))
+    settings = settings_frame(study, res.execution)
+    settings_html = "<table><tbody>" + "".join(
+        f"<tr><th>{escape(str(a))}</th><td>{escape(str(b))}</td></tr>"
+        for a, b in settings.itertuples(index=False)
+    ) + "</tbody></table>"  # fmt: skip
+    movies = [(_PAIR_TITLES.get(name, name.replace("_", " ")), p) for name, p in animations.items()]
+    html = study_page_html(study.name, study.description, runs, table, movies, settings_html)
+    return atomic_write_text(path, html)
 
 
 # --------------------------------------------------------------------------------------------
@@ -526,13 +723,29 @@ def run_study(
 
     Same options as :func:`run_sweep`.
     """
-    res, ex = _execute(path, out, options)
-    study = res.study
+    study = path if isinstance(path, Study) else load_study(path)
+    animate = _animation_wanted(study, plots)
+    if animate:
+        # the pair animations are drawn from the stored histories: keep what they need too
+        extra = tuple(c for c in animation_columns(study) if c not in study.histories)
+        res, ex = _execute(dataclasses.replace(study, histories=study.histories + extra), out,
+                           options)  # fmt: skip
+        res.study = study
+    else:
+        res, ex = _execute(study, out, options)
     res.files["study.xlsx"] = write_study_xlsx(res, res.folder / STUDY_XLSX)
+    animations: dict[str, Path] = {}
     if plots and study.compare is not None and _any_ok(res):
         res.files.update(plot_overlays(res, res.folder / PLOT_DIR))
         name = f"criteria_{_slug(study.compare.baseline)}_vs_others"
         res.files[name] = plot_criteria_bars(res, res.folder / PLOT_DIR / f"{name}.png")
+        if animate:
+            started = time.perf_counter()
+            animations = write_pair_animations(res, res.folder / ANIMATION_DIR)
+            res.files.update(animations)
+            res.animation_time = time.perf_counter() - started
+    if plots and _any_ok(res):
+        res.files["report.html"] = write_study_page(res, res.folder / STUDY_PAGE, animations)
     if ex.interrupted:
         raise KeyboardInterrupt
     return res
