@@ -17,11 +17,12 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from crashlab.export.atomic import atomic_write_bytes
+from crashlab.export.page import label_text, unit_symbol
 
 if TYPE_CHECKING:  # pragma: no cover
     from crashlab.validation.compare import ChannelComparison
 
-DPI = 100
+DPI = 150  # print quality, as crashlab.export.plots
 INNER_CORRIDOR = 0.05  # ISO/TS 18571 a_0: inner corridor half-width / max |reference|
 OUTER_CORRIDOR = 0.50  # ISO/TS 18571 b_0
 
@@ -52,9 +53,10 @@ def overlay_figure(channel: ChannelComparison, title: str = "", corridors: bool 
     ax.plot(t, a.reference, color="black", lw=1.4, label="test (reference)")
     ax.plot(t, a.simulation, color="tab:red", lw=1.2, label="simulation")
     cfc = f", CFC {a.filter.cfc}" if a.filter.cfc else ", unfiltered"
-    ax.set_title(title or f"{a.quantity}{cfc}", fontsize="medium")
+    ax.set_title(title or f"{label_text(a.quantity)}{cfc}", fontsize="medium")
     ax.set_xlabel("test time [ms]")
-    ax.set_ylabel(f"{a.quantity} [{a.unit}]")
+    ax.set_ylabel(f"{label_text(a.quantity)} [{unit_symbol(a.unit)}]")
+    ax.tick_params(labelsize=9)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize="small")
     return fig

@@ -600,7 +600,10 @@ def write_pair_animations(res: StudyResult, folder: Path) -> dict[str, Path]:
     suffix = Path(animation_file_name()).suffix
     for label, level, base_row, row in _pairs(res):
         assert study.compare is not None
-        left, right = _run_scene(res, base_row, overrides), _run_scene(res, row, overrides)
+        try:
+            left, right = _run_scene(res, base_row, overrides), _run_scene(res, row, overrides)
+        except KeyError:  # stored before without the animation's columns (--resume): no pair
+            continue
         name = f"{_slug(label)}_{_slug(study.compare.baseline)}_vs_{_slug(level)}"
         title = f"{study.name}: {label}, {study.compare.baseline} | {level}"
         files[name] = write_animation([left, right], folder / f"{name}{suffix}", title=title)

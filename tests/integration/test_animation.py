@@ -1,0 +1,165 @@
+"""The animation draws what the model computes: contact geometry, positions, and the video.
+
+On a real run (rear 33 km/h, 0.3 s, shared with test_neck_loads through the ``crash`` cache)
+and the frontal run of test_signs. Image checks find the head in rendered and decoded frames
+and compare its position and size with the simulated head centre and radius.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from crashlab.export import animation as anim
+from crashlab.model.contact import contact_force
+
+SHORT = "collision.duration=0.3 s"  # head-restraint contact is over by about 0.2 s
+BODY = np.array([int(anim.COLOURS["body"][k : k + 2], 16) for k in (1, 3, 5)])
+
+
+@pytest.fixture(scope="module")
+def rear(crash):
+    return crash("rear_33kmh", SHORT).result
+
+
+@pytest.fixture(scope="module")
+def scene(rear):
+    return anim.run_scene(rear)
+
+
+def _gap_to_face(scene: anim.Scene, pad: str, points: np.ndarray, i: int) -> np.ndarray:
+    _, n = scene.pads[pad].to_face(points, i)
+    return n
+
+
+def test_head_touches_the_headrest_exactly_when_the_model_pushes(rear):
+    # "what touches is seen to touch": the drawn head circle reaches the headrest's contact
+    # face whenever the model's head-headrest force is on, is clear of it when the force is
+    # off, and the drawn penetration is the one the model's spring acts on (Eq. 14: f = k d at
+    # the deepest point, where the penetration rate and so the damping term are zero).
+    # at the solver's own steps: between them the output grid interpolates positions and forces
+    # linearly, and at 3.6 m/s of approach one 2 ms step is 7 mm
+    th = rear.time_histories
+    steps = np.arange(0.0, 0.3 + 1e-9, rear.scenario["solver.step"])
+    scene = anim.Scene(rear.scenario, th, None, "solver steps", times=steps)
+    r = scene.cabin.head_radius
+    gaps = np.array(
+        [_gap_to_face(scene, "headrest", scene.head_centre(i)[None, :], i)[0] - r
+         for i in range(len(scene))]
+    )  # fmt: skip
+    force = scene.frames["contact_head_headrest"]
+    assert (force > 50.0).any(), "the head must reach the headrest in this run"
+    assert np.all(gaps[force > 0.0] < 0.0)
+    assert np.all(force[gaps >= 0.0] == 0.0)
+    i = int(np.argmin(gaps))
+    k = scene.param("contacts.head_headrest.stiffness")
+    assert force[i] == pytest.approx(-k * gaps[i], rel=0.02)  # measured: 0.3 %
+    # the pad's face is drawn indented by that penetration, through the head's rear point
+    outline = scene.pad_outline("headrest", i)
+    s, n = scene.pads["headrest"].to_face(outline, i)
+    head_s, _ = scene.pads["headrest"].to_face(scene.head_centre(i)[None, :], i)
+    front = n[np.argmin(np.abs(s[:25] - head_s[0]))]
+    assert front == pytest.approx(gaps[i], abs=2e-3)  # 2 mm: the face is sampled every 7.5 mm
+
+
+def test_torso_back_lies_on_the_backrest_face(scene):
+    # the torso is drawn with its back edge through the two backrest contact points: at rest
+    # (t = 0, settled) those points are within the contact's few-mm static compression of the
+    # backrest face, not 12 cm (half the torso depth) in front of it as a centre line was
+    torso = scene.torso_outline(0)
+    back = torso[:2]  # lumbar and T1 corners of the back edge
+    gaps = _gap_to_face(scene, "backrest", back, 0)
+    assert np.all(np.abs(gaps) < 0.03)
+    contacts = scene.contact_points(0)[3:5]  # the torso's two back contact points
+    gaps = _gap_to_face(scene, "backrest", contacts, 0)
+    force = [scene.frames[f"contact_upper_body_backrest_{k}"][0] for k in ("lower", "upper")]
+    # settled: Eq. 14 with no penetration rate gives the force of the drawn compression
+    law = [scene.param(f"contacts.upper_body_backrest.{k}") for k in ("stiffness", "damping")]
+    smooth = [scene.param(f"contacts.smoothing{k}") for k in ("_width", "")]
+    drawn = [contact_force(-g, 0.0, *law, *smooth) for g in gaps]
+    # 2 %: the static settle leaves a small residual velocity
+    assert drawn == pytest.approx(force, rel=0.02)
+
+
+def test_frontal_scene_draws_dashboard_and_airbag(crash):
+    scene = anim.run_scene(crash("frontal_35kmh").result)
+    assert {"dashboard", "airbag"} <= set(scene.pads)
+    c = scene.cabin
+    # the pads' faces are the model's planes
+    assert scene.pads["dashboard"].face[0][0] == pytest.approx(c.dashboard_face.point[0])
+    assert scene.pads["airbag"].face[0][0] == pytest.approx(c.airbag_face.point[0])
+
+
+def _head_in_image(
+    image: np.ndarray, centre_px: np.ndarray, chin_px: np.ndarray, tol: int = 40
+) -> tuple[np.ndarray, np.ndarray]:
+    """The head's fill found in the image: its centre [px] and its two diameters [px].
+
+    Measured along two perpendicular lines through the expected centre, each 45 degrees from
+    the line to the chin (the only line drawn inside the head), from the centre out to where
+    the fill colour ends.
+    """
+    to_chin = (chin_px - centre_px) / np.linalg.norm(chin_px - centre_px)
+    found, widths = [], []
+    for angle in (np.pi / 4, -np.pi / 4):
+        c, s = np.cos(angle), np.sin(angle)
+        u = np.array([c * to_chin[0] - s * to_chin[1], s * to_chin[0] + c * to_chin[1]])
+        ends = []
+        for sign in (1.0, -1.0):
+            k = 4.0  # 2.8 px off the 2 px chin line, which begins at the centre
+            while True:
+                x, y = np.round(centre_px + sign * k * u).astype(int)
+                if not np.all(np.abs(image[y, x].astype(int) - BODY) < tol):
+                    break
+                k += 0.5
+            ends.append(sign * k)
+        found.append(0.5 * (ends[0] + ends[1]) * u)
+        widths.append(ends[0] - ends[1])
+    assert min(widths) > 10, "the head's fill must be at the simulated head centre"
+    return centre_px + found[0] + found[1], np.array(widths)
+
+
+def test_rendered_head_is_at_the_simulated_position(scene):
+    animator = anim.Animator([scene])
+    ax = animator.cabin_axes[0]
+    r_px = scene.cabin.head_radius * animator.panels[id(ax)].scale()
+    moved = []
+    for i in (0, int(np.argmax(scene.frames["contact_head_headrest"])), len(scene) - 1):
+        image = animator.render(i)
+        expected = animator.data_to_pixel(ax, scene.head_centre(i)[None, :])[0]
+        chin = animator.data_to_pixel(ax, scene.chin(i)[None, :])[0]
+        centre, widths = _head_in_image(image, expected, chin)
+        # 1.5 px: pixel rounding and the half-pixel steps of the search
+        assert centre == pytest.approx(expected, abs=1.5)
+        # the search stops on the 2 px outline, drawn inside the circle: 2 r - 2 px, +-2 px
+        assert widths == pytest.approx(2 * r_px - 2.0, abs=2.0)
+        moved.append(centre)
+    assert abs(moved[1][0] - moved[0][0]) > 10  # the head moved back into the headrest
+
+
+def test_mp4_has_every_frame_and_shows_the_head(scene, tmp_path: Path):
+    if anim.ffmpeg_executable() is None:
+        pytest.skip("imageio-ffmpeg is not installed: animations are written as GIF")
+    import imageio_ffmpeg
+
+    short = anim.Scene(scene.scenario, scene.histories, scene.trigger_time, "short",
+                       times=scene.times[:30])  # fmt: skip
+    path = anim.write_animation([short], tmp_path / "a.mp4")
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta = next(reader)
+    frames = [np.frombuffer(f, np.uint8).reshape(meta["size"][1], meta["size"][0], 3)
+              for f in reader]  # fmt: skip
+    assert len(frames) == 30
+    assert meta["fps"] == anim.FPS
+    assert tuple(meta["size"]) == anim.SIZE
+    animator = anim.Animator([short])
+    ax = animator.cabin_axes[0]
+    for i in (0, 29):
+        expected = animator.data_to_pixel(ax, short.head_centre(i)[None, :])[0]
+        chin = animator.data_to_pixel(ax, short.chin(i)[None, :])[0]
+        # H.264 shifts colours a little and blurs edges (4:2:0 chroma): wider tolerances
+        centre, _ = _head_in_image(frames[i], expected, chin, tol=50)
+        assert centre == pytest.approx(expected, abs=2.5)
+    assert list(tmp_path.iterdir()) == [path]  # no temporary file left
