@@ -115,16 +115,19 @@ def _criteria_values(summary: Mapping[str, Any], events: Mapping[str, Any]) -> d
 
 
 def _rating(limit: Limit, value: float) -> tuple[str, str]:
-    """(css class, text) of a value against a limit."""
+    """(css class, text) of a value against a limit pair (good, poor) or a single limit."""
     if not math.isfinite(value):
         return "", "–"
-    if limit.good is not None and value <= limit.good:
-        return "pass", "within the higher-performance limit" if limit.poor else "below"
-    if limit.poor is not None and value > limit.poor:
-        return "fail", "beyond the lower-performance limit" if limit.good else "above the limit"
-    if limit.good is not None and limit.poor is None:
-        return "fail", "above"
-    return "warn", "between the limits"
+    good, poor = limit.good, limit.poor
+    if good is not None and poor is not None:
+        if value <= good:
+            return "pass", "better than the higher-performance limit"
+        if value > poor:
+            return "fail", "worse than the lower-performance limit"
+        return "warn", "between the limits"
+    threshold = good if good is not None else poor
+    assert threshold is not None
+    return ("pass", "below the limit") if value < threshold else ("fail", "at or above the limit")
 
 
 # --------------------------------------------------------------------------------------------

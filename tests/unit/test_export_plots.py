@@ -99,7 +99,7 @@ def test_write_plots_files(tmp_path: Path) -> None:
     assert [p.name for p in paths] == list(PLOT_FILES)
     for p in paths:
         assert_valid_png(p)
-    assert_valid_png(tmp_path / "head_acceleration.png", width=640, height=360)  # 6.4x3.6 in
+    assert_valid_png(tmp_path / "head_acceleration.png", width=960, height=540)  # 150 dpi
     assert sorted(x.name for x in tmp_path.iterdir()) == sorted(PLOT_FILES)  # no temp files
 
 
@@ -195,3 +195,55 @@ def test_plot_failure_keeps_previous_results(
         write_results(make_result(trigger=None), out)
     assert {p.name: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
     assert [p.name for p in tmp_path.iterdir()] == ["results"]
+
+
+def test_resolution_and_vector_copies_on_request(tmp_path: Path) -> None:
+    result = make_result(**{"output.plot_dpi": 300.0, "output.vector_plots": "svg"})
+    write_plots(result, tmp_path)
+    assert_valid_png(tmp_path / "head_acceleration.png", width=1920, height=1080)
+    svg = (tmp_path / "head_acceleration.svg").read_text()
+    assert svg.lstrip().startswith("<?xml") and "<svg" in svg
+    # text stays text (svg.fonttype none): the axis label can be found and edited
+    assert "head acceleration [m/s²]" in svg
+    pdf = make_result(**{"output.vector_plots": "pdf"})
+    write_plots(pdf, tmp_path / "pdf")
+    assert (tmp_path / "pdf" / "kinematics.pdf").read_bytes()[:5] == b"%PDF-"
+
+
+def test_axis_labels_carry_unit_symbols() -> None:
+    result = make_result()
+    for figure in (plots.head_acceleration_figure, plots.sensor_trigger_figure):
+        ax = figure(result).axes[0]
+        assert ax.get_xlabel() == "time [ms]"
+        assert "[m/s²]" in ax.get_ylabel() and "^" not in ax.get_ylabel()
+    assert plots.head_torso_rotation_figure(result).axes[0].get_ylabel().endswith("[°]")
+
+
+def test_sensor_without_filter_is_one_line() -> None:
+    # no filter (cutoff 0): the "filtered" column is the raw signal sampled by the trigger; a
+    # second line would hide the first under the label "filtered"
+    result = make_result(**{"headrest.sensor_filter_cutoff": 0.0})
+    ax = plots.sensor_trigger_figure(result).axes[0]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels[0] == "sensor" and not any("filtered" in lb for lb in labels)
+    result = make_result(**{"headrest.sensor_filter_cutoff": 100.0})
+    ax = plots.sensor_trigger_figure(result).axes[0]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels[:2] == ["sensor, raw", "sensor, filtered"]
+
+
+def test_unit_symbols_and_limit_ratings() -> None:
+    from crashlab.export.page import WHIPLASH_LIMITS, _rating, label_text, unit_symbol
+
+    assert unit_symbol("m/s^2") == "m/s²"
+    assert unit_symbol("m^2/s^2") == "m²/s²"
+    assert unit_symbol("N*m") == "N·m"
+    assert label_text("nic_max") == "NIC max"
+    nic = next(lim for lim in WHIPLASH_LIMITS if lim.key == "nic_max")
+    assert _rating(nic, 5.0)[0] == "pass"
+    assert _rating(nic, 15.0)[0] == "warn"
+    assert _rating(nic, 30.0)[0] == "fail"
+    hic = next(lim for lim in WHIPLASH_LIMITS if lim.key == "hic15")
+    assert _rating(hic, 12.7)[0] == "pass" and _rating(hic, 700.0)[0] == "fail"
+    # only the FMVSS 208 limit is confirmed here; the rating-protocol values are not
+    assert [lim.confirmed for lim in WHIPLASH_LIMITS if lim.key != "hic15"] == [False] * 9
