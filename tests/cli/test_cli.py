@@ -29,6 +29,8 @@ RESULT_FILES = {
     "head_acceleration.png",
     "vehicle_velocities.png",
     "sensor_trigger.png",
+    "animation.mp4",  # output.animation (imageio-ffmpeg is a dependency)
+    "report.html",  # output.report
     "head_torso_rotation.png",
     "kinematics.png",
 }
