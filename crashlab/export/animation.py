@@ -221,8 +221,8 @@ class Scene:
         th = self.histories
         if self.times.size == 0:
             step = float(scenario_value(sc, "output.animation_frame_step", DEFAULT_FRAME_STEP))
-            end = float(th["time"].iloc[-1])
-            self.times = np.arange(0.0, end + 0.5 * step, step)
+            end = self.finite_end()
+            self.times = np.arange(0.0, end + 0.5 * step, step) if end >= 0 else np.zeros(0)
         self.frames = _interp_frame(th, self.times)
         c, f = self.cabin, self.frames
         half = np.array([0.0, HEADREST_HALF_HEIGHT])
@@ -241,6 +241,20 @@ class Scene:
 
     def param(self, path: str) -> Any:
         return self.scenario[path]
+
+    def finite_end(self) -> float:
+        """The last time [s] up to which every drawn point is finite (a run that blew up
+        has NaN from its failure on), -1 if none is."""
+        th = self.histories
+        points = [p for pts in STICK_FIGURE_GROUPS.values() for p in pts if f"{p}_x" in th]
+        values = th[[f"{p}_{a}" for p in points for a in ("x", "z")]].to_numpy(dtype=float)
+        # a blow-up runs through huge finite values before NaN: 1 km is no crash position
+        ok = np.isfinite(values).all(axis=1) & (np.abs(values) < 1e3).all(axis=1)
+        if not ok.any():
+            return -1.0
+        bad = np.nonzero(~ok)[0]
+        last = (bad[0] - 1) if bad.size else len(ok) - 1
+        return float(th["time"].iloc[last]) if last >= 0 else -1.0
 
     def __len__(self) -> int:
         return len(self.times)
@@ -449,7 +463,10 @@ class _Panel:
         m = self.matrix
         x = m[0, 0] * xz[:, 0] + m[0, 1] * xz[:, 1] + m[0, 2]
         y = m[1, 0] * xz[:, 0] + m[1, 1] * xz[:, 1] + m[1, 2]
-        return list(zip(x - self.box[0], self.height - y - self.box[1], strict=True))
+        # far outside the picture (a part thrown out of view) Pillow needs bounded numbers
+        x = np.clip(np.nan_to_num(x - self.box[0]), -1e5, 1e5)
+        y = np.clip(np.nan_to_num(self.height - y - self.box[1]), -1e5, 1e5)
+        return list(zip(x, y, strict=True))
 
     def scale(self) -> float:
         """Pixels per data unit along x."""
@@ -460,6 +477,8 @@ def _dotted(draw: Any, points: list[tuple[float, float]], fill: Any, dash: float
     """A dotted line between two pixel points (Pillow has no dash styles)."""
     (x0, y0), (x1, y1) = points
     length = math.hypot(x1 - x0, y1 - y0)
+    if not math.isfinite(length) or length < 1.0:
+        return
     n = max(1, int(length // (2 * dash)))
     for k in range(n):
         a, b = (2 * k) * dash / length, (2 * k + 1) * dash / length
@@ -791,12 +810,18 @@ def run_scene(result: Any, label: str = "") -> Scene:
     )
 
 
-def write_run_animation(result: Any, folder: str | os.PathLike[str]) -> Path:
-    """``animation.mp4`` (or ``.gif``) of one run into ``folder``."""
+def write_run_animation(result: Any, folder: str | os.PathLike[str]) -> Path | None:
+    """``animation.mp4`` (or ``.gif``) of one run into ``folder``; None when the run has fewer
+    than two frames with finite positions (a solver failure in the first steps)."""
     name = getattr(result.scenario, "name", "")
     mode = scenario_value(result.scenario, "headrest.mode", "")
     title = f"{name}  ({mode} headrest)" if mode else str(name)
-    return write_animation([run_scene(result)], Path(folder) / animation_file_name(), title=title)
+    if not result.complete:
+        title += "  (incomplete: the solver stopped)"
+    scene = run_scene(result)
+    if len(scene) < 2:
+        return None
+    return write_animation([scene], Path(folder) / animation_file_name(), title=title)
 
 
 def draw_cabin(ax: Any, scene: Scene, i: int) -> None:

@@ -524,7 +524,8 @@ def write_visuals(result: RunResult, out_dir: str | os.PathLike[str]) -> list[Pa
         from crashlab.export.animation import write_run_animation
 
         movie = write_run_animation(result, out)
-        written.append(movie)
+        if movie is not None:
+            written.append(movie)
     if want["report"]:
         from crashlab.export.page import write_run_page
 

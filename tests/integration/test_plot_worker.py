@@ -15,7 +15,9 @@ SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
 @pytest.fixture(scope="module")
 def result():
-    sc = crashlab.load_scenario(SCENARIOS / "rear_33kmh.yaml", ["collision.duration=0.3 s"])
+    # the figures only: the animation and the page are tested in test_animation/test_report_page
+    overrides = ["collision.duration=0.3 s", "output.animation=false", "output.report=false"]
+    sc = crashlab.load_scenario(SCENARIOS / "rear_33kmh.yaml", overrides)
     return crashlab.simulate(sc)
 
 
