@@ -457,11 +457,15 @@ def _page(title: str, body: str, payload: Any) -> str:
 
 
 def _plots_html(specs: Sequence[Mapping[str, Any]]) -> str:
-    return '<div class="plots">' + "".join(
-        f'<div class="plot"><h3>{escape(s["title"])}</h3><div id="{s["id"]}"></div></div>'
-        for s in specs
-    ) + "</div><p class='small'>Drag to zoom (double-click to reset); the pointer shows the " \
+    return (
+        '<div class="plots">'
+        + "".join(
+            f'<div class="plot"><h3>{escape(s["title"])}</h3><div id="{s["id"]}"></div></div>'
+            for s in specs
+        )
+        + "</div><p class='small'>Drag to zoom (double-click to reset); the pointer shows the "
         "values and marks the same time on every plot; a click moves the video there.</p>"
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -507,10 +511,12 @@ def run_page_html(result: Any, animation: Path | None = None) -> str:
         f"<h2>Summary</h2>{_summary_table(result.summary)}"
         "<h2>Scenario and sources</h2><details><summary>every parameter, as given, in SI, "
         f"with its source</summary>{_scenario_table(sc)}</details>"
-        "<h2>Files</h2><p>" + " · ".join(
+        "<h2>Files</h2><p>"
+        + " · ".join(
             f'<a href="{escape(f)}">{escape(f)}</a>'
             for f in ("results.xlsx", "results.csv", "scenario.resolved.yaml", "run.json")
-        ) + "</p>"
+        )
+        + "</p>"
     )
     return _page(f"{name}: crashlab report", body, {"plots": specs, "animation": meta})
 
@@ -544,9 +550,12 @@ def study_page_html(
     for k, (label, path) in enumerate(animations):
         data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
         kind = "video/mp4" if Path(path).suffix == ".mp4" else "image/gif"
-        tag = (f'<video id="{"animation" if k == 0 else f"animation{k}"}" controls muted '
-               f'preload="auto" width="1280" src="data:{kind};base64,{data}"></video>'
-               if kind == "video/mp4" else f'<img class="anim" src="data:{kind};base64,{data}">')
+        tag = (
+            f'<video id="{"animation" if k == 0 else f"animation{k}"}" controls muted '
+            f'preload="auto" width="1280" src="data:{kind};base64,{data}"></video>'
+            if kind == "video/mp4"
+            else f'<img class="anim" src="data:{kind};base64,{data}">'
+        )
         videos.append(f"<h3>{escape(label)}</h3>{tag}")  # fmt: skip
     meta = None
     if animations and Path(animations[0][1]).suffix == ".mp4":

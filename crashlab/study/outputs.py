@@ -560,9 +560,7 @@ def _run_scene(res: StudyResult, row: pd.Series, overrides: dict[int, tuple[str,
     frame = pd.DataFrame({k: v for k, v in h.items() if k != UNITS_KEY})
     trigger = row.get("trigger_time", math.nan)
     trigger = float(trigger) if trigger is not None and math.isfinite(float(trigger)) else None
-    label = ", ".join(
-        _value_text(res.study, p.path, row[p.path]) for p in res.study.parameters
-    )
+    label = ", ".join(_value_text(res.study, p.path, row[p.path]) for p in res.study.parameters)
     return Scene(scenario, frame, trigger, label)
 
 
