@@ -72,6 +72,7 @@ class StudyResult:
     sensitivity: Sensitivity | None = None
     files: dict[str, Path] = field(default_factory=dict)
     animation_time: float = 0.0  # [s] spent drawing the pair animations
+    pair_titles: dict[str, str] = field(default_factory=dict)  # animation name -> what it shows
 
 
 # --------------------------------------------------------------------------------------------
@@ -165,6 +166,11 @@ def _group_label(study: Study, groups: list[str], key: tuple[Any, ...]) -> str:
         text = f"{value:g}" if isinstance(value, float) else str(value)
         parts.append(f"{path.rsplit('.', 1)[-1]}={text}{(' ' + unit) if unit else ''}")
     return ", ".join(parts) or "all"
+
+
+def _words(group_label: str) -> str:
+    """A group label for a plot: ``striker_speed=20 km/h`` -> ``striker speed 20 km/h``."""
+    return group_label.replace("_", " ").replace("=", " ")
 
 
 def _slug(text: str) -> str:
@@ -396,7 +402,7 @@ def plot_sensitivity(res: StudyResult, path: Path) -> Path:
         ax.tick_params(labelsize=9)
         r2 = sub["r2"].iloc[0] if len(sub) else math.nan
         ax.set_title(f"{label_text(out)} (linear R² = {r2:.2f})", fontsize=10)
-        ax.set_xlabel("sensitivity [–]", fontsize=9)
+        ax.set_xlabel("|standardised regression coefficient| [–]", fontsize=9)
         ax.legend(fontsize=8, loc="lower right")
         ax.grid(axis="x", alpha=0.3)
     return _save(fig, path)
@@ -457,7 +463,7 @@ def plot_overlays(res: StudyResult, folder: Path) -> dict[str, Path]:
                     ax.axvline(t * 1e3, color="k", ls=":", lw=1)
             ax.set_xlabel("time [ms]")
             ax.set_ylabel(_history_label(runs, col))
-            ax.set_title(f"{label_text(col)}, {label}", fontsize=10)
+            ax.set_title(f"{label_text(col)}, {_words(label)}", fontsize=10)
             ax.legend(fontsize=9)
             ax.grid(alpha=0.3)
             name = f"{'sensor' if sensor else col}_{_slug(label)}"
@@ -492,7 +498,9 @@ def plot_criteria_bars(res: StudyResult, path: Path) -> Path:
                 width,
                 label=level,
             )
-        ax.set_xticks(range(len(keyed)), [lb.replace(", ", "\n") for lb in labels], fontsize=9)
+        ticks = [_words(lb).replace(", ", "\n") for lb in labels]
+        ax.set_xticks(range(len(keyed)), ticks, fontsize=9)
+        ax.set_ylim(top=ax.get_ylim()[1] * 1.2)  # room for the legend above the bars
         ax.tick_params(axis="y", labelsize=9)
         ax.set_title(_label(out, res.units), fontsize=10)
         ax.grid(axis="y", alpha=0.3)
@@ -603,13 +611,10 @@ def write_pair_animations(res: StudyResult, folder: Path) -> dict[str, Path]:
         except KeyError:  # stored before without the animation's columns (--resume): no pair
             continue
         name = f"{_slug(label)}_{_slug(study.compare.baseline)}_vs_{_slug(level)}"
-        title = f"{study.name}: {label}, {study.compare.baseline} | {level}"
+        title = f"{study.name}: {_words(label)}, {study.compare.baseline} | {level}"
         files[name] = write_animation([left, right], folder / f"{name}{suffix}", title=title)
-        _PAIR_TITLES[name] = f"{label}: {study.compare.baseline} | {level}"
+        res.pair_titles[name] = f"{_words(label)}: {study.compare.baseline} | {level}"
     return files
-
-
-_PAIR_TITLES: dict[str, str] = {}  # file stem -> what the pair shows, for the page
 
 
 def write_study_page(res: StudyResult, path: Path, animations: dict[str, Path]) -> Path:
@@ -665,7 +670,7 @@ def write_study_page(res: StudyResult, path: Path, animations: dict[str, Path]) 
         f"<tr><th>{escape(str(a))}</th><td>{escape(str(b))}</td></tr>"
         for a, b in settings.itertuples(index=False)
     ) + "</tbody></table>"  # fmt: skip
-    movies = [(_PAIR_TITLES.get(name, name.replace("_", " ")), p) for name, p in animations.items()]
+    movies = [(res.pair_titles.get(name, name), p) for name, p in animations.items()]
     html = study_page_html(study.name, study.description, runs, table, movies, settings_html)
     return atomic_write_text(path, html)
 

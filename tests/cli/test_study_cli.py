@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 BASE = Path(__file__).resolve().parents[2] / "scenarios" / "rear_33kmh.yaml"
 STUDY = f"""name: cli_study
 base: {BASE}
@@ -30,6 +32,15 @@ def test_study_writes_its_workbook_and_plots(invoke, tmp_path):
     assert "2 runs, 0 not ok" in result.output
     assert (tmp_path / "out" / "study.xlsx").is_file()
     assert any((tmp_path / "out" / "plots").glob("sensor_*.png"))
+    # the pair side by side (Fig. 18) and the study page comparing the runs
+    (movie,) = (tmp_path / "out" / "animations").glob("*_passive_vs_active.mp4")
+    import imageio_ffmpeg
+
+    meta = next(imageio_ffmpeg.read_frames(str(movie)))
+    assert meta["duration"] == pytest.approx((0.3 / 0.005 + 1) / 25, abs=0.1)  # 61 frames
+    page = (tmp_path / "out" / "report.html").read_text(encoding="utf-8")
+    assert "data:video/mp4;base64," in page and "passive | active" in page
+    assert "head acceleration resultant peak [m/s²]" in page
 
 
 def test_sweep_resume_recomputes_nothing(invoke, tmp_path):
