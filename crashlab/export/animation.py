@@ -29,9 +29,6 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.colors import to_rgb
-from matplotlib.figure import Figure
 
 from crashlab.errors import ExportError
 from crashlab.export.atomic import atomic_path
@@ -433,6 +430,8 @@ _LINE_STYLES = ("-", "--")
 
 
 def _rgba(colour: str, alpha: float = 1.0) -> tuple[int, int, int, int]:
+    from matplotlib.colors import to_rgb
+
     r, g, b = to_rgb(colour)
     return (round(255 * r), round(255 * g), round(255 * b), round(255 * alpha))
 
@@ -496,6 +495,10 @@ class Animator:
     """
 
     def __init__(self, scenes: Sequence[Scene], size: tuple[int, int] = SIZE, title: str = ""):
+        # matplotlib (~0.35 s to import) only where frames are drawn: the page module imports
+        # this one for its constants
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
         from PIL import Image
 
         self.scenes = list(scenes)

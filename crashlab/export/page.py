@@ -313,10 +313,21 @@ RUN_PLOTS: tuple[tuple[str, str, tuple[Curve, ...]], ...] = (
 )  # fmt: skip
 
 
+def sensor_filtered(scenario: object, raw: np.ndarray | None, filtered: np.ndarray) -> bool:
+    """Whether the sensor signal is filtered (``headrest.sensor_filter_cutoff`` > 0).
+
+    Without a filter the "filtered" column is the raw signal sampled once per solver step by
+    the trigger logic: the same curve, so it is not drawn twice. A scenario without the field
+    counts as filtered where the two columns differ.
+    """
+    cutoff = scenario_value(scenario, "headrest.sensor_filter_cutoff")
+    if cutoff is not None:
+        return float(cutoff) > 0.0
+    return raw is None or not np.allclose(raw, filtered, equal_nan=True)
+
+
 def _sensor_shown(histories: pd.DataFrame, scenario: Any) -> list[Curve]:
     """The sensor's filtered signal only where a filter is applied (see sensor_filtered)."""
-    from crashlab.export.plots import sensor_filtered
-
     if "sensor_acceleration_x_filtered" not in histories:
         return []
     raw = histories["sensor_acceleration_x"].to_numpy(dtype=float)

@@ -27,6 +27,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
 from crashlab.export.atomic import atomic_write_bytes
+from crashlab.export.page import sensor_filtered
 from crashlab.export.tables import decimate, scenario_value
 from crashlab.result import STICK_FIGURE_GROUPS
 
@@ -199,19 +200,6 @@ def _threshold_level(threshold: float, signal: np.ndarray) -> float:
     if finite.size and abs(finite.min()) > abs(finite.max()):
         return -threshold
     return threshold
-
-
-def sensor_filtered(scenario: object, raw: np.ndarray | None, filtered: np.ndarray) -> bool:
-    """Whether the sensor signal is filtered (``headrest.sensor_filter_cutoff`` > 0).
-
-    Without a filter the "filtered" column is the raw signal sampled once per solver step by
-    the trigger logic: the same curve, so it is not drawn twice. A scenario without the field
-    counts as filtered where the two columns differ.
-    """
-    cutoff = scenario_value(scenario, "headrest.sensor_filter_cutoff")
-    if cutoff is not None:
-        return float(cutoff) > 0.0
-    return raw is None or not np.allclose(raw, filtered, equal_nan=True)
 
 
 def sensor_trigger_figure(result: RunResult) -> Figure:
