@@ -525,7 +525,14 @@ def run_page_html(result: Any, animation: Path | None = None) -> str:
         "<h2>Files</h2><p>"
         + " · ".join(
             f'<a href="{escape(f)}">{escape(f)}</a>'
-            for f in ("results.xlsx", "results.csv", "scenario.resolved.yaml", "run.json")
+            for f in (
+                "results.xlsx",
+                "results.csv",
+                "scenario.resolved.yaml",
+                "run.json",
+                *([animation.name] if animation is not None else []),
+                *(["isomme/"] if scenario_value(sc, "output.isomme", False) else []),
+            )
         )
         + "</p>"
     )
