@@ -21,7 +21,7 @@ setup(
     ],
     package_dir=SHIPPED,
     package_data={
-        "crashlab": ["py.typed"],
+        "crashlab": ["py.typed", "export/vendor/uplot/*"],
         "crashlab._shipped.scenarios": ["*.yaml"],
         "crashlab._shipped.scenarios.pulses": ["*.csv"],
         "crashlab._shipped.studies": ["*.yaml"],

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from crashlab.errors import ExportError, ScenarioError, SolverError
-from crashlab.export import PlotWorker, write_results
+from crashlab.export import PlotWorker, visuals_wanted, write_results
 from crashlab.model.build import build_model
 from crashlab.names import check_name, output_folder
 from crashlab.result import RunResult
@@ -191,7 +191,7 @@ def run(
     folder = default_output_dir(scenario, out, texts, name)
     loaded = wallclock.perf_counter()
     # the plotting process starts now so that its matplotlib import overlaps the solve
-    worker = PlotWorker() if scenario["output.plots"] else None
+    worker = PlotWorker() if visuals_wanted(scenario) else None
     try:
         result = simulate(scenario)
         result.wall_times["load"] = loaded - t0

@@ -47,6 +47,13 @@ STUDY_ENTRIES = (
     "sweep.xlsx",
     "study.xlsx",
     "plots",
+    "animations",  # the study's pair animations and its report page
+    "report.html",
+    # a calibration's outputs
+    "calibration.xlsx",
+    "convergence.png",
+    "pareto.png",
+    "calibrated",
 )
 PREVIOUS_PREFIX = "previous-"
 

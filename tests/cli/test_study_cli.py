@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 BASE = Path(__file__).resolve().parents[2] / "scenarios" / "rear_33kmh.yaml"
 STUDY = f"""name: cli_study
 base: {BASE}
@@ -29,8 +31,18 @@ def test_study_writes_its_workbook_and_plots(invoke, tmp_path):
     assert result.exit_code == 0, result.output
     assert "2 runs, 0 not ok" in result.output
     # --out is the parent folder: the study writes out/<study name>/
-    assert (tmp_path / "out" / "cli_study" / "study.xlsx").is_file()
-    assert any((tmp_path / "out" / "cli_study" / "plots").glob("sensor_*.png"))
+    folder = tmp_path / "out" / "cli_study"
+    assert (folder / "study.xlsx").is_file()
+    assert any((folder / "plots").glob("sensor_*.png"))
+    # the pair side by side (Fig. 18) and the study page comparing the runs
+    (movie,) = (folder / "animations").glob("*_passive_vs_active.mp4")
+    import imageio_ffmpeg
+
+    meta = next(imageio_ffmpeg.read_frames(str(movie)))
+    assert meta["duration"] == pytest.approx((0.3 / 0.005 + 1) / 25, abs=0.1)  # 61 frames
+    page = (folder / "report.html").read_text(encoding="utf-8")
+    assert "data:video/mp4;base64," in page and "passive | active" in page
+    assert "head acceleration resultant peak [m/s²]" in page
 
 
 def test_sweep_resume_recomputes_nothing(invoke, tmp_path):
