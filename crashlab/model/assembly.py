@@ -204,6 +204,7 @@ class CrashModel:
     settle_hold: list[tuple[str, int]]  # (tree, coordinate) held during settling
     initial_velocity: dict[str, float]  # tree -> x velocity [m/s]
     p: Callable[[str], Any]
+    gravity: float  # [m/s^2]
     laws: dict[str, ConnectorLaw] = field(default_factory=dict)
     sled_pulse: Pulse | None = None  # collision.type sled: vehicle 1's prescribed pulse
     head_loads: list[HeadLoad] = field(default_factory=list)  # external forces on the head
@@ -511,6 +512,7 @@ class Assembly:
             settle_hold=self.settle_hold,
             initial_velocity=self.initial_velocity,
             p=lambda path: scenario[path],
+            gravity=self.gravity,
             laws=self.laws,
             sled_pulse=self.sled_pulse,
             head_loads=self.head_loads,

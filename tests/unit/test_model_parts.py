@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from collections import defaultdict
 from pathlib import Path
 
@@ -14,6 +15,9 @@ from crashlab.model.build import PARTS, build_model
 from crashlab.model.params import field_paths
 from crashlab.scenario import load_scenario
 from crashlab.scenario.schema import FIELDS
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "integration"))
+from crashcases import solve_case  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 # Read outside the model: by the solver, the signals and criteria, the export.
@@ -99,3 +103,17 @@ def test_sled_needs_the_trapezoidal_rule():
     )
     with pytest.raises(ModelError, match="trapezoidal"):
         build_model(scenario)
+
+
+@pytest.mark.parametrize("name", ["rear_33kmh", "sled_euroncap_medium_16kmh"])
+def test_every_signal_is_declared_by_one_part(name):
+    """Each part names the signals it produces; the histories are exactly those (and time),
+    in the order the golden reference recorded them."""
+    stored = np.load(Path(__file__).resolve().parents[1] / "data" / "golden" / "rear_33kmh.npz")
+    golden_order = [k.removeprefix("history/") for k in stored.files if k.startswith("history/")]
+    run = solve_case(name, ("collision.duration=0.02 s", "output.kinematics_times=[0.01]"))
+    columns = list(run.raw_histories.columns)
+    declared = [s for signals in run.model.outputs.values() for s in signals]
+    assert sorted(declared) == sorted(c for c in columns if c != "time")
+    if name == "rear_33kmh":
+        assert columns == golden_order

@@ -128,4 +128,9 @@ def add(asm: Assembly, params: Params) -> None:
         "upper_neck_shear_x",
         "upper_neck_tension_z",
         "upper_neck_moment_y",
+        *(
+            f"{point}_{axis}"
+            for point in ("hpoint", "lumbar", *(f"neck_{k}" for k in range(NECK_JOINTS)), "head_cg")
+            for axis in ("x", "z")
+        ),
     )

@@ -1,0 +1,57 @@
+"""From raw solver data to named time histories and the run summary.
+
+- ``basics``: norms, frames, grids, refined peaks, resampling;
+- ``histories``: the named signals, derived group by group from the parts that declare them
+  (``CrashModel.outputs``);
+- ``neck``: upper-neck loads (Newton-Euler on the head);
+- ``energy``: the energy balance and the blow-up check;
+- ``summary``: the summary sheet and the injury criteria;
+- ``result``: all of it as a RunResult.
+"""
+
+from crashlab.signals.basics import (
+    Coordinates,
+    peak,
+    resample,
+    resultant,
+    to_frame,
+    uniform_grid,
+)
+from crashlab.signals.energy import (
+    ENERGY_GROWTH_TOLERANCE,
+    _contact_energy,
+    energy_growth,
+    mechanical_energy,
+    sled_drive_work,
+)
+from crashlab.signals.histories import NECK_LINKS, solver_histories
+from crashlab.signals.neck import upper_neck_loads
+from crashlab.signals.result import build_result
+from crashlab.signals.summary import (
+    CRITERIA_INPUTS,
+    CRITERIA_SAMPLE_RATE,
+    criteria_summary,
+    summarise,
+)
+
+__all__ = [
+    "CRITERIA_INPUTS",
+    "CRITERIA_SAMPLE_RATE",
+    "ENERGY_GROWTH_TOLERANCE",
+    "NECK_LINKS",
+    "Coordinates",
+    "_contact_energy",
+    "build_result",
+    "criteria_summary",
+    "energy_growth",
+    "mechanical_energy",
+    "peak",
+    "resample",
+    "resultant",
+    "sled_drive_work",
+    "solver_histories",
+    "summarise",
+    "to_frame",
+    "uniform_grid",
+    "upper_neck_loads",
+]

@@ -1,0 +1,78 @@
+"""Shared signal arithmetic: norms, frames, uniform grids, refined peaks, resampling.
+
+Raw data are sampled once per solver step; the output grid is uniform at
+``output.sample_rate`` and filled by linear interpolation between solver steps (linear: it
+never invents peaks that the solution does not have).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from crashlab.solve import RawSolution
+
+
+def resultant(*components: np.ndarray) -> np.ndarray:
+    """Euclidean norm of the components (same unit); inf where a blown-up run overflows."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.sqrt(sum(c**2 for c in components))
+
+
+def to_frame(vector: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Model-frame vectors [T, 2] expressed in a frame rotated by ``angle`` [rad, T]."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([c * vector[:, 0] + s * vector[:, 1], -s * vector[:, 0] + c * vector[:, 1]], -1)
+
+
+def uniform_grid(duration: float, rate: float) -> np.ndarray:
+    """Sample times [s] from 0 to ``duration`` [s] at ``rate`` [Hz], end included."""
+    count = int(np.floor(duration * rate + 1e-9)) + 1
+    return np.arange(count) / rate
+
+
+def peak(time: np.ndarray, signal: np.ndarray, *, absolute: bool = True) -> tuple[float, float]:
+    """(peak value, its time): largest |signal| (sign kept) or largest signal.
+
+    The sampled maximum is refined by the parabola through it and its two neighbours (uniform
+    sampling): a peak between solver steps is otherwise underestimated by up to a few per cent
+    at a 2 ms step (benchmarks/). The refinement only moves the value toward the parabola's
+    vertex within one sample either side; at the ends of the record the sample is returned.
+    """
+    if signal.size == 0:
+        return float("nan"), float("nan")
+    magnitude = np.abs(signal) if absolute else signal
+    i = int(np.argmax(magnitude))
+    value, when = float(signal[i]), float(time[i])
+    if 0 < i < signal.size - 1:
+        y0, y1, y2 = (float(v) for v in magnitude[i - 1 : i + 2])
+        curvature = y0 - 2.0 * y1 + y2
+        dt = float(time[i + 1] - time[i - 1]) / 2.0
+        if curvature < 0.0 and abs(time[i + 1] - 2 * time[i] + time[i - 1]) <= 1e-9 * dt:
+            shift = 0.5 * (y0 - y2) / curvature  # in samples, within [-0.5, 0.5]
+            top = y1 - 0.25 * (y0 - y2) * shift
+            value = top if (not absolute or signal[i] >= 0) else -top
+            when = when + shift * dt
+    return value, when
+
+
+class Coordinates:
+    """Recorded coordinates of one tree: q, q_t, q_tt [T, n] on the solver's time grid."""
+
+    def __init__(self, raw: RawSolution, tree: str, steps: int):
+        self.q = raw.sensors[f"{tree}_q"][:steps, 1:]
+        self.q_t = raw.sensors[f"{tree}_q_t"][:steps, 1:]
+        self.q_tt = raw.sensors[f"{tree}_q_tt"][:steps, 1:]
+
+
+def resample(histories: pd.DataFrame, rate: float, duration: float) -> pd.DataFrame:
+    """Time histories on a uniform grid at ``rate`` [Hz] by linear interpolation."""
+    time = histories["time"].to_numpy()
+    if time.size == 0:
+        return histories.copy()
+    grid = uniform_grid(min(duration, float(time[-1])), rate)
+    out = {"time": grid}
+    for column in histories.columns:
+        if column != "time":
+            out[column] = np.interp(grid, time, histories[column].to_numpy())
+    return pd.DataFrame(out)

@@ -1,0 +1,139 @@
+"""Energy bookkeeping over a run: kinetic, gravitational, springs and connector laws, and the
+sled drive's work; ``energy_growth`` flags a run whose energy grows (a blow-up)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from crashlab.model.assembly import CrashModel
+from crashlab.model.kinematics import (
+    joint_spring_energy,
+    kinetic_energy,
+    potential_energy,
+    tree_frames,
+)
+from crashlab.model.parts.road import road_surface
+from crashlab.signals.basics import Coordinates
+from crashlab.solve import RawSolution
+
+
+def _contact_energy(
+    penetration: np.ndarray, stiffness: float, width: float, kind: str
+) -> np.ndarray:
+    """Energy [J] stored in the elastic part of Eq. 14: integral of s(x) k x dx over 0..d."""
+    d = np.clip(penetration, 0.0, None)
+    if kind == "none" or width <= 0.0:
+        return 0.5 * stiffness * d**2
+    x = np.clip(d / width, 0.0, 1.0)
+    w = width
+    if kind == "linear":
+        inside = stiffness * w**2 * x**3 / 3.0
+        full = stiffness * w**2 / 3.0
+    else:  # smoothstep: integral of (3x^2 - 2x^3) k w x w dx
+        inside = stiffness * w**2 * (0.75 * x**4 - 0.4 * x**5)
+        full = stiffness * w**2 * 0.35
+    beyond = 0.5 * stiffness * (d**2 - w**2)
+    return np.where(d <= w, inside, full + beyond)
+
+
+def mechanical_energy(model: CrashModel, raw: RawSolution) -> pd.DataFrame:
+    """Energy [J] over the solver's time grid: kinetic, gravitational, joint springs, and the
+    elastic energy of contacts, belts and tyres. Their dampers only ever remove energy, so
+    the total can only fall in a run without active input (passive headrest)."""
+    steps = min(len(v) for v in raw.sensors.values() if v.ndim == 2)
+    time = raw.sensors["vehicle_1_q"][:steps, 0]
+    g = model.gravity
+    out = {
+        "time": time,
+        "kinetic": np.zeros(steps),
+        "gravity": np.zeros(steps),
+        "joint_springs": np.zeros(steps),
+        "connectors": np.zeros(steps),
+    }
+    for name, tree in model.trees.items():
+        c = Coordinates(raw, name, steps)
+        frames = tree_frames(tree, c.q, c.q_t)
+        out["kinetic"] += kinetic_energy(tree, frames)
+        out["gravity"] += potential_energy(tree, frames, g)
+        out["joint_springs"] += joint_spring_energy(tree, c.q)
+    for name, law in model.laws.items():
+        length = raw.sensors[f"{name}_length"][:steps, 1:]
+        if law.kind == "contact":
+            stored = _contact_energy(
+                law.reference - length[:, 0], law.stiffness, law.width, law.smoothing
+            )
+            if law.bounded:  # off its patch the surface is not there: nothing is stored
+                stored = np.where(raw.sensors[name][:steps, 1] != 0.0, stored, 0.0)
+            out["connectors"] += stored
+        elif law.kind == "road":
+            # the wheel centre's position; on the bump the road is higher (conservative:
+            # the slope's push back is the gradient of the same spring energy)
+            surface = road_surface(length[:, 0], law.bump)
+            out["connectors"] += _contact_energy(
+                law.reference - (length[:, 1] - surface), law.stiffness, 0.0, "none"
+            )
+        else:
+            stretch = law.reference - length[:, 0]
+            if law.one_sided:
+                stretch = np.clip(stretch, 0.0, None)
+            out["connectors"] += 0.5 * law.stiffness * stretch**2
+    frame = pd.DataFrame(out)
+    frame["total"] = frame[["kinetic", "gravity", "joint_springs", "connectors"]].sum(axis=1)
+    frame["work_in"] = sled_drive_work(model, raw, steps)
+    return frame
+
+
+def sled_drive_work(model: CrashModel, raw: RawSolution, steps: int) -> np.ndarray:
+    """Work [J] done on the system by the sled's prescribed motion (zero for car crashes).
+
+    The drive is a constraint on vehicle 1's x coordinate; its power is the force it applies
+    (minus the constraint's reported force) times the sled's velocity, integrated by the
+    trapezoidal rule on the solver's grid.
+    """
+    if "sled_drive_force" not in raw.sensors:
+        return np.zeros(steps)
+    time = raw.sensors["vehicle_1_q"][:steps, 0]
+    index = model.trees["vehicle_1"].index["vehicle_1_x"]
+    velocity = raw.sensors["vehicle_1_q_t"][:steps, 1 + index]
+    power = -raw.sensors["sled_drive_force"][:steps, 1] * velocity
+    work = np.zeros(steps)
+    if steps > 1:
+        work[1:] = np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(time))
+    return work
+
+
+# Energy may rise above its running minimum by this fraction of the initial kinetic energy
+# (at least 1 J) before a run counts as unstable. A stable passive run rises by ~1e-11 J
+# (rounding; tests/integration); an explicit method going unstable grows exponentially and
+# crosses this within a few steps.
+ENERGY_GROWTH_TOLERANCE = 0.005
+
+
+def energy_growth(model: CrashModel, raw: RawSolution) -> str | None:
+    """A message if the total energy grows more than passive physics and the actuator allow.
+
+    Passive runs only lose energy; the active headrest can add at most F_max times its travel
+    (stroke plus the end stop's give). None when the energy balance is plausible.
+    """
+    energy = mechanical_energy(model, raw)
+    # what the sled's drive put in is not growth
+    total = energy["total"].to_numpy() - energy["work_in"].to_numpy()
+    if total.size < 2:
+        return None
+    # scaled by the kinetic energy at the start (the gravity term depends on where z = 0 is),
+    # or for a sled by the work of its drive
+    scale = max(float(energy["kinetic"].iloc[0]), float(np.max(np.abs(energy["work_in"]))), 1.0)
+    allowance = ENERGY_GROWTH_TOLERANCE * scale
+    if model.controller.enabled:
+        actuator = model.params["actuator"]
+        allowance += actuator.force * 1.5 * actuator.stroke
+    rise = total - np.minimum.accumulate(total)
+    bad = np.nonzero(rise > allowance)[0]
+    if bad.size == 0:
+        return None
+    t = float(energy["time"].iloc[bad[0]])
+    return (
+        f"solution blew up: total energy grew by {rise[bad[0]]:.3g} J by t = {t:.4f} s "
+        f"(allowed {allowance:.3g} J); try a smaller solver.step or an implicit solver"
+    )

@@ -1,0 +1,67 @@
+"""Upper-neck loads from the Newton-Euler balance of the head."""
+
+from __future__ import annotations
+
+import exudyn as exu
+import numpy as np
+
+from crashlab.model.assembly import CrashModel
+from crashlab.model.kinematics import point_position
+from crashlab.signals.basics import Coordinates, to_frame
+from crashlab.solve import RawSolution
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """z component of the planar cross product of [T, 2] vectors."""
+    return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+
+
+def upper_neck_loads(
+    model: CrashModel,
+    raw: RawSolution,
+    steps: int,
+    occ: Coordinates,
+    frames,
+    v1_frames,
+    head_acceleration: np.ndarray,
+) -> np.ndarray:
+    """Upper-neck loads [T, 3]: shear Fx [N], tension Fz [N], moment My [N m].
+
+    Newton-Euler on the head: what the neck applies at the occipital condyle (the head
+    joint) is the head's inertia minus gravity and the contact forces on the head (headrest,
+    seat, dashboard, airbag, chin on chest). Head frame and the polarities of an upper-neck
+    load cell (SAE J211/J1733): Fx > 0 the neck pushes the head forward (the torso moves ahead
+    of the head, as early in a rear impact), Fz > 0 tension (the neck pulls the head down),
+    My > 0 flexion (the neck resists the chin moving toward the chest). Accelerations are
+    the solver's, so no filter is applied here.
+    """
+    cabin, occupant = model.cabin, model.params["occupant"]
+    occ_tree = model.trees["occupant"]
+    mass, inertia = occupant.head_mass, occupant.head_inertia
+    gravity = np.array([0.0, -model.gravity])
+    # the occupant is one chain rooted at the ground: the head's angle is the sum of the
+    # revolute coordinates, and so is its angular acceleration
+    revolute = [i for i, link in enumerate(occ_tree.links) if link.joint == exu.JointType.RevoluteZ]
+    angular_acceleration = occ.q_tt[:, revolute].sum(axis=1)
+    head_angle = frames.angle[occ_tree.index["head"]]
+    centre = point_position(occ_tree, frames, "head", cabin.head_com)
+    condyle = point_position(occ_tree, frames, "head", cabin.neck_joints[-1])
+    force = mass * (head_acceleration - gravity)
+    moment = inertia * angular_acceleration + _cross(centre - condyle, force)
+    surface_frames = {"vehicle_1": v1_frames, "occupant": frames}
+    for load in model.head_loads:
+        push = -raw.sensors[load.name][:steps, 1]  # compressive positive
+        point = point_position(occ_tree, frames, "head", load.point)
+        far = point_position(
+            model.trees[load.surface_tree],
+            surface_frames[load.surface_tree],
+            load.surface_link,
+            load.far,
+        )
+        line = point - far
+        with np.errstate(invalid="ignore", over="ignore"):  # a blown-up run has NaN
+            contact = push[:, None] * line / np.linalg.norm(line, axis=1)[:, None]
+        force -= contact
+        moment -= _cross(point - condyle, contact)
+    local = to_frame(force, head_angle)
+    return np.stack([local[:, 0], -local[:, 1], moment], axis=-1)
