@@ -388,7 +388,7 @@ def validate(
     lines: list[str] = []
     met = True
     try:
-        from crashlab import validation
+        from crashlab import validation, validation_pipeline
 
         rule = validation.Criterion.parse(criterion) if criterion else None
         step = {} if not scenario_step else {"solver_step": None}
@@ -402,7 +402,7 @@ def validate(
             )
             lines, met = check.lines(), check.all_met
         elif batch is not None:
-            report = validation.validate_batch(
+            report = validation_pipeline.validate_batch(
                 batch,
                 out,
                 criterion=rule,
@@ -420,7 +420,7 @@ def validate(
             lines.append(f"Summary written to {report.files.get('index', out)}")
             met = counts["failed"] == 0 and counts["error"] == 0
         else:
-            report = validation.validate(
+            report = validation_pipeline.validate(
                 scenario,
                 data,
                 out,

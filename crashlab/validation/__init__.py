@@ -1,7 +1,7 @@
 """Validation of a scenario against measured crash-test data (``crashlab validate``).
 
-* :func:`validate` -- one scenario against one test folder; writes a report folder.
-* :func:`validate_batch` -- every test under a folder that names its scenario.
+* ``crashlab.validation_pipeline.validate`` -- one scenario against one test folder, end to
+  end: simulates and writes a report folder (``validate_batch``: every test under a folder).
 * :func:`check_targets` -- run summaries against the paper's published numbers.
 * :func:`compare` -- the pure comparison of a MeasuredTest with a RunResult.
 
@@ -9,13 +9,12 @@ Alignment, filtering and resampling: crashlab.validation.align; metrics and the 
 criterion: crashlab.validation.compare; report files: crashlab.report.
 """
 
-from crashlab.validation.batch import BatchEntry, BatchReport, validate_batch
+from crashlab.validation.batch import BatchEntry, BatchReport
 from crashlab.validation.compare import (
     ChannelComparison,
     Criterion,
     ValidationReport,
     compare,
-    validate,
 )
 from crashlab.validation.errors import ValidationError
 from crashlab.validation.targets import TargetCheck, check_targets
@@ -30,6 +29,4 @@ __all__ = [
     "ValidationReport",
     "check_targets",
     "compare",
-    "validate",
-    "validate_batch",
 ]

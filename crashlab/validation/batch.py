@@ -1,5 +1,5 @@
-"""Every test under a folder validated against the scenario it names: ``crashlab validate
---batch ROOT``.
+"""The result of validating every test under a folder (``crashlab validate --batch ROOT``;
+run by ``crashlab.validation_pipeline.validate_batch``).
 
 A test that cannot be validated (bad data, missing or invalid scenario, solver failure, no
 overlap...) is recorded with its error type and message and the others still run; a test that
@@ -9,18 +9,10 @@ is a bug and stops the batch with its traceback.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from crashlab.errors import CrashlabError
-from crashlab.validation.compare import (
-    DEFAULT_OUT,
-    VALIDATION_STEP,
-    Criterion,
-    ValidationReport,
-    validate,
-)
+from crashlab.validation.compare import DEFAULT_OUT, Criterion, ValidationReport
 
 DEFAULT_BATCH_OUT = DEFAULT_OUT / "batch"
 
@@ -69,7 +61,7 @@ class BatchReport:
         return bool(self.entries) and all(e.status == "passed" for e in self.entries)
 
 
-def _scenario_hint(folder: Path) -> str | None:
+def scenario_hint(folder: Path) -> str | None:
     """The scenario the metadata names, read without validating the rest (for error rows)."""
     try:
         import yaml
@@ -79,59 +71,3 @@ def _scenario_hint(folder: Path) -> str | None:
         return None if value is None else str(value)
     except Exception:  # an unreadable file is reported by load_test itself
         return None
-
-
-def validate_batch(
-    root: str | Path,
-    out: str | Path | None = None,
-    *,
-    criterion: Criterion | None = None,
-    overrides: Iterable[str] = (),
-    sample_rate: float | None = None,
-    solver_step: float | None = VALIDATION_STEP,
-    write: bool = True,
-    progress: Callable[[str], None] | None = None,
-) -> BatchReport:
-    """Validate every test folder under ``root`` (crashlab.measured.find_tests) against the
-    scenario its metadata names; write ``out`` (default ``results/validation/batch``).
-
-    ``overrides`` apply to every run after the test's own. Raises MeasuredDataError only if
-    ``root`` itself cannot be searched.
-    """
-    from crashlab.measured import find_tests, load_test
-
-    criterion = criterion or Criterion()
-    overrides = list(overrides)
-    entries: list[BatchEntry] = []
-    for folder in find_tests(root):
-        folder = Path(folder)
-        entry = BatchEntry(folder=folder, name=folder.name, scenario=_scenario_hint(folder))
-        entries.append(entry)
-        if progress:
-            progress(str(folder))
-        try:
-            test = load_test(folder)
-            entry.name = test.name
-            if test.scenario is None:
-                entry.error_type = "skipped"
-                entry.error = f"{test.metadata_file}: names no scenario"
-                continue
-            entry.scenario = str(test.scenario)
-            entry.report = validate(
-                None,
-                folder,
-                criterion=criterion,
-                overrides=overrides,
-                sample_rate=sample_rate,
-                solver_step=solver_step,
-                write=False,
-            )
-        except CrashlabError as error:
-            entry.error_type = type(error).__name__
-            entry.error = str(error)
-    batch = BatchReport(Path(root), criterion, entries)
-    if write:
-        from crashlab.report import write_batch
-
-        write_batch(batch, out if out is not None else DEFAULT_BATCH_OUT)
-    return batch

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -436,51 +436,3 @@ def choices(
         f"{'PASS' if report.passed else 'FAIL'}"
     )
     return c
-
-
-# --------------------------------------------------------------------------------------------
-# end to end
-
-
-def validate(
-    scenario: str | Path | None,
-    data: str | Path,
-    out: str | Path | None = None,
-    *,
-    criterion: Criterion | None = None,
-    overrides: Iterable[str] = (),
-    sample_rate: float | None = None,
-    solver_step: float | None = VALIDATION_STEP,
-    window: tuple[float, float] | None = None,
-    write: bool = True,
-) -> ValidationReport:
-    """Load the test in ``data``, simulate ``scenario`` (default: the one the test names) and
-    compare; write the report folder to ``out`` (default ``results/validation/<test>``).
-
-    The run gets ``solver.step`` = ``solver_step`` [s] (None keeps the scenario's) and
-    ``output.sample_rate`` = ``sample_rate`` [Hz] (default 10 kHz), then the test's own
-    overrides, then ``overrides``. Raises MeasuredDataError (bad test data), ScenarioError,
-    SolverError (exit 3), ValidationError.
-    """
-    from crashlab.measured import load_test
-    from crashlab.pipeline import check_complete, simulate
-    from crashlab.report import write_report
-    from crashlab.scenario import load_scenario
-
-    test = load_test(data)
-    path = Path(scenario) if scenario is not None else test.scenario
-    if path is None:
-        raise ValidationError(
-            "the test names no scenario: give one (crashlab validate SCENARIO --data ...) or "
-            "set 'scenario:' in its metadata file",
-            file=test.metadata_file,
-        )
-    rate = float(sample_rate or DEFAULT_RATE)
-    applied = simulation_overrides(rate, solver_step) + list(test.overrides) + list(overrides)
-    result = check_complete(simulate(load_scenario(path, applied)))
-    report = compare(
-        test, result, criterion=criterion, sample_rate=rate, window=window, overrides=applied
-    )
-    if write:
-        report.files = write_report(report, out if out is not None else DEFAULT_OUT / test.name)
-    return report

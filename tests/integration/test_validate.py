@@ -22,7 +22,8 @@ from openpyxl import load_workbook
 
 import crashlab
 from crashlab.result import RunResult
-from crashlab.validation import Criterion, check_targets, validate, validate_batch
+from crashlab.validation import Criterion, check_targets
+from crashlab.validation_pipeline import validate, validate_batch
 
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "rear_33kmh.yaml"
 TARGETS = Path(__file__).resolve().parents[2] / "validation_data" / "paper_targets.yaml"

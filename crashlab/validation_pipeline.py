@@ -1,0 +1,125 @@
+"""Validation end to end: load a test, simulate its scenario, compare, write the report.
+
+The counterpart of ``crashlab.pipeline`` for ``crashlab validate``. It sits above both
+``crashlab.validation`` (the comparison, no files) and ``crashlab.report`` (the files, which
+reads validation's results): neither of those imports the other's functions, so there is no
+import cycle between them.
+
+A test that cannot be validated in a batch (bad data, missing or invalid scenario, solver
+failure, no overlap...) is recorded with its error type and message and the others still run;
+a test that names no scenario is recorded as skipped. Only crashlab's own errors are caught:
+anything else is a bug and stops the batch with its traceback.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from pathlib import Path
+
+from crashlab.errors import CrashlabError
+from crashlab.measured import find_tests, load_test
+from crashlab.pipeline import check_complete, simulate
+from crashlab.report import write_batch, write_report
+from crashlab.scenario import load_scenario
+from crashlab.validation.batch import DEFAULT_BATCH_OUT, BatchEntry, BatchReport, scenario_hint
+from crashlab.validation.compare import (
+    DEFAULT_OUT,
+    DEFAULT_RATE,
+    VALIDATION_STEP,
+    Criterion,
+    ValidationReport,
+    compare,
+    simulation_overrides,
+)
+from crashlab.validation.errors import ValidationError
+
+
+def validate(
+    scenario: str | Path | None,
+    data: str | Path,
+    out: str | Path | None = None,
+    *,
+    criterion: Criterion | None = None,
+    overrides: Iterable[str] = (),
+    sample_rate: float | None = None,
+    solver_step: float | None = VALIDATION_STEP,
+    window: tuple[float, float] | None = None,
+    write: bool = True,
+) -> ValidationReport:
+    """Load the test in ``data``, simulate ``scenario`` (default: the one the test names) and
+    compare; write the report folder to ``out`` (default ``results/validation/<test>``).
+
+    The run gets ``solver.step`` = ``solver_step`` [s] (None keeps the scenario's) and
+    ``output.sample_rate`` = ``sample_rate`` [Hz] (default 10 kHz), then the test's own
+    overrides, then ``overrides``. Raises MeasuredDataError (bad test data), ScenarioError,
+    SolverError (exit 3), ValidationError.
+    """
+    test = load_test(data)
+    path = Path(scenario) if scenario is not None else test.scenario
+    if path is None:
+        raise ValidationError(
+            "the test names no scenario: give one (crashlab validate SCENARIO --data ...) or "
+            "set 'scenario:' in its metadata file",
+            file=test.metadata_file,
+        )
+    rate = float(sample_rate or DEFAULT_RATE)
+    applied = simulation_overrides(rate, solver_step) + list(test.overrides) + list(overrides)
+    result = check_complete(simulate(load_scenario(path, applied)))
+    report = compare(
+        test, result, criterion=criterion, sample_rate=rate, window=window, overrides=applied
+    )
+    if write:
+        report.files = write_report(report, out if out is not None else DEFAULT_OUT / test.name)
+    return report
+
+
+def validate_batch(
+    root: str | Path,
+    out: str | Path | None = None,
+    *,
+    criterion: Criterion | None = None,
+    overrides: Iterable[str] = (),
+    sample_rate: float | None = None,
+    solver_step: float | None = VALIDATION_STEP,
+    write: bool = True,
+    progress: Callable[[str], None] | None = None,
+) -> BatchReport:
+    """Validate every test folder under ``root`` (crashlab.measured.find_tests) against the
+    scenario its metadata names; write ``out`` (default ``results/validation/batch``).
+
+    ``overrides`` apply to every run after the test's own. Raises MeasuredDataError only if
+    ``root`` itself cannot be searched.
+    """
+    criterion = criterion or Criterion()
+    overrides = list(overrides)
+    entries: list[BatchEntry] = []
+    for folder in find_tests(root):
+        folder = Path(folder)
+        entry = BatchEntry(folder=folder, name=folder.name, scenario=scenario_hint(folder))
+        entries.append(entry)
+        if progress:
+            progress(str(folder))
+        try:
+            test = load_test(folder)
+            entry.name = test.name
+            if test.scenario is None:
+                entry.error_type = "skipped"
+                entry.error = f"{test.metadata_file}: names no scenario"
+                continue
+            entry.scenario = str(test.scenario)
+            entry.report = validate(
+                None,
+                folder,
+                criterion=criterion,
+                overrides=overrides,
+                sample_rate=sample_rate,
+                solver_step=solver_step,
+                write=False,
+            )
+        except CrashlabError as error:
+            entry.error_type = type(error).__name__
+            entry.error = str(error)
+    batch = BatchReport(Path(root), criterion, entries)
+    if write:
+        write_batch(batch, out if out is not None else DEFAULT_BATCH_OUT)
+    return batch
