@@ -30,7 +30,14 @@ from crashlab.model.assembly import (  # noqa: F401 (the names other modules imp
     Link,
     Tree,
 )
-from crashlab.model.geometry import CabinGeometry, Plane, cabin_geometry, vehicle_geometry
+from crashlab.model.geometry import (
+    CabinDimensions,
+    CabinGeometry,
+    Plane,
+    VehicleDimensions,
+    cabin_geometry,
+    vehicle_geometry,
+)
 from crashlab.model.params import from_scenario, scenario_field
 from crashlab.model.parts import (
     actuator,
@@ -109,7 +116,6 @@ class World:
 
     collision_type: str = scenario_field("collision.type")  # frontal | rear | sled
     gravity: float = scenario_field("environment.gravity")  # [m/s^2]
-    cg_height: float = scenario_field("vehicle_geometry.cg_height")  # [m]
 
 
 def build_model(scenario) -> CrashModel:
@@ -124,12 +130,12 @@ def build_model(scenario) -> CrashModel:
         )
     parts = PARTS[world.collision_type]
     params = [part.params(scenario) for part in parts]  # every value read once, up front
-    p = scenario.__getitem__
-    vehicle_cabin = cabin_geometry(p)  # the design posture, vehicle-1 frame
-    struck_cg = np.array([0.0, world.cg_height])
+    vehicle = from_scenario(VehicleDimensions, scenario)
+    vehicle_cabin = cabin_geometry(from_scenario(CabinDimensions, scenario))  # vehicle-1 frame
+    struck_cg = np.array([0.0, vehicle.cg_height])
     asm = Assembly(
         scenario,
-        vehicle_geometry(p),
+        vehicle_geometry(vehicle),
         vehicle_cabin,
         _shift_cabin(vehicle_cabin, struck_cg),  # occupant coordinates in the model frame
         struck_cg,

@@ -1,19 +1,19 @@
 """Design geometry of vehicles, seat and occupant, in the vehicle frame.
 
-Pure functions of the scenario: no Exudyn here. Vehicle frame: x forward, z up, origin at the
-body's centre of mass, metres. Angles in radians.
+Pure functions of typed dimensions (:class:`VehicleDimensions`, :class:`CabinDimensions`,
+made from the scenario once, like the parts' parameters): no Exudyn here. Vehicle frame:
+x forward, z up, origin at the body's centre of mass, metres. Angles in radians.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from crashlab.errors import ModelError
+from crashlab.model.params import scenario_field
 
-Param = Callable[[str], float]
 NECK_JOINTS = 5  # T1, three intervertebral joints, occipital condyle: four vertebrae between
 
 
@@ -39,18 +39,31 @@ class VehicleGeometry:
     rear_suspension_axis: np.ndarray
 
 
-def vehicle_geometry(p: Param) -> VehicleGeometry:
-    """Axles, bumpers and suspension axes from ``vehicle_geometry.*`` [m, rad]."""
-    g = "vehicle_geometry."
-    a, wheelbase = p(g + "front_axle_to_cg"), p(g + "wheelbase")
-    h, r = p(g + "cg_height"), p(g + "wheel_radius")
-    z_bumper = p(g + "bumper_height") - h
-    caster = p(g + "caster_angle")
+@dataclass(frozen=True)
+class VehicleDimensions:
+    """Both vehicles' dimensions (Figure 4) [m, rad]."""
+
+    front_axle_to_cg: float = scenario_field("vehicle_geometry.front_axle_to_cg")
+    wheelbase: float = scenario_field("vehicle_geometry.wheelbase")
+    front_overhang: float = scenario_field("vehicle_geometry.front_overhang")
+    rear_overhang: float = scenario_field("vehicle_geometry.rear_overhang")
+    cg_height: float = scenario_field("vehicle_geometry.cg_height")
+    bumper_height: float = scenario_field("vehicle_geometry.bumper_height")
+    wheel_radius: float = scenario_field("vehicle_geometry.wheel_radius")
+    caster_angle: float = scenario_field("vehicle_geometry.caster_angle")
+
+
+def vehicle_geometry(d: VehicleDimensions) -> VehicleGeometry:
+    """Axles, bumpers and suspension axes from the vehicle dimensions [m, rad]."""
+    a, wheelbase = d.front_axle_to_cg, d.wheelbase
+    h, r = d.cg_height, d.wheel_radius
+    z_bumper = d.bumper_height - h
+    caster = d.caster_angle
     return VehicleGeometry(
         front_axle=np.array([a, r - h]),
         rear_axle=np.array([a - wheelbase, r - h]),
-        front_bumper=np.array([a + p(g + "front_overhang"), z_bumper]),
-        rear_bumper=np.array([a - wheelbase - p(g + "rear_overhang"), z_bumper]),
+        front_bumper=np.array([a + d.front_overhang, z_bumper]),
+        rear_bumper=np.array([a - wheelbase - d.rear_overhang, z_bumper]),
         ground_z=-h,
         wheel_radius=r,
         front_suspension_axis=np.array([-np.sin(caster), np.cos(caster)]),
@@ -99,29 +112,54 @@ class CabinGeometry:
     head_radius: float
 
 
-def cabin_geometry(p: Param) -> CabinGeometry:
-    """Seat and seated occupant from ``interior.*`` and ``occupant.*``.
+@dataclass(frozen=True)
+class CabinDimensions:
+    """Seat, interior and occupant dimensions that place the seated occupant [m, rad]."""
+
+    seat_reference_x: float = scenario_field("interior.seat_reference_x")
+    seat_reference_z: float = scenario_field("interior.seat_reference_z")
+    cushion_height: float = scenario_field("interior.cushion_height")
+    backrest_pivot_x: float = scenario_field("interior.backrest_pivot_x")
+    backrest_pivot_z: float = scenario_field("interior.backrest_pivot_z")
+    backrest_angle: float = scenario_field("interior.backrest_angle")
+    backrest_length: float = scenario_field("interior.backrest_length")
+    headrest_height: float = scenario_field("interior.headrest_height")
+    backset: float = scenario_field("interior.backset")
+    dashboard_x: float = scenario_field("interior.dashboard_x")
+    airbag_x: float = scenario_field("interior.airbag_x")
+    lumbar_height: float = scenario_field("occupant.lumbar_height")
+    torso_length: float = scenario_field("occupant.torso_length")
+    torso_depth: float = scenario_field("occupant.torso_depth")
+    neck_length: float = scenario_field("occupant.neck_length")
+    neck_angle: float = scenario_field("occupant.neck_angle")
+    head_cg_forward: float = scenario_field("occupant.head_cg_forward")
+    head_cg_up: float = scenario_field("occupant.head_cg_up")
+    head_radius: float = scenario_field("occupant.head_radius")
+    chin_clearance: float = scenario_field("occupant.chin_clearance")
+
+
+def cabin_geometry(d: CabinDimensions) -> CabinGeometry:
+    """Seat and seated occupant from the cabin dimensions.
 
     The backrest face passes through the torso's back (contact gap zero at design) and the
     headrest face stands ``interior.backset`` behind the back of the head, facing forward.
     Raises ModelError where the numbers describe no possible seat.
     """
-    i, o = "interior.", "occupant."
-    hpoint = np.array([p(i + "seat_reference_x"), p(i + "seat_reference_z")])
-    recline = p(i + "backrest_angle")
+    hpoint = np.array([d.seat_reference_x, d.seat_reference_z])
+    recline = d.backrest_angle
     backrest_axis = np.array([-np.sin(recline), np.cos(recline)])
     backrest_normal = np.array([np.cos(recline), np.sin(recline)])
-    pivot = hpoint + np.array([p(i + "backrest_pivot_x"), p(i + "backrest_pivot_z")])
+    pivot = hpoint + np.array([d.backrest_pivot_x, d.backrest_pivot_z])
 
-    cushion_z = hpoint[1] + p(i + "cushion_height")
+    cushion_z = hpoint[1] + d.cushion_height
     cushion = Plane(np.array([hpoint[0], cushion_z]), np.array([0.0, 1.0]))
     pelvis_points = (
         np.array([hpoint[0] - 0.10, cushion_z]),
         np.array([hpoint[0] + 0.10, cushion_z]),
     )
 
-    lumbar = hpoint + p(o + "lumbar_height") * backrest_axis
-    torso_length, depth = p(o + "torso_length"), p(o + "torso_depth")
+    lumbar = hpoint + d.lumbar_height * backrest_axis
+    torso_length, depth = d.torso_length, d.torso_depth
     t1 = lumbar + torso_length * backrest_axis
     torso_com = lumbar + 0.5 * torso_length * backrest_axis
     back = tuple(
@@ -134,25 +172,25 @@ def cabin_geometry(p: Param) -> CabinGeometry:
     along = (hpoint[1] - back[0][1]) / backrest_axis[1]
     pelvis_back = back[0] + along * backrest_axis
 
-    neck_length = p(o + "neck_length")
-    neck_angle = p(o + "neck_angle")
+    neck_length = d.neck_length
+    neck_angle = d.neck_angle
     neck_axis = np.array([np.sin(neck_angle), np.cos(neck_angle)])
     neck = tuple(t1 + k * neck_length / (NECK_JOINTS - 1) * neck_axis for k in range(NECK_JOINTS))
-    head_com = neck[-1] + np.array([p(o + "head_cg_forward"), p(o + "head_cg_up")])
-    head_radius = p(o + "head_radius")
+    head_com = neck[-1] + np.array([d.head_cg_forward, d.head_cg_up])
+    head_radius = d.head_radius
     chin = head_com + np.array([0.6, -0.8]) * head_radius
     # the chest surface where the chin lands in flexion, parallel to the torso axis and
     # ``chin_clearance`` from the chin at design (its depth is not a segment dimension we have)
-    torso_front = Plane(chin - p(o + "chin_clearance") * backrest_normal, backrest_normal)
+    torso_front = Plane(chin - d.chin_clearance * backrest_normal, backrest_normal)
 
-    headrest_centre_z = pivot[1] + p(i + "headrest_height") * backrest_axis[1]
-    headrest_x = head_com[0] - head_radius - p(i + "backset")
+    headrest_centre_z = pivot[1] + d.headrest_height * backrest_axis[1]
+    headrest_x = head_com[0] - head_radius - d.backset
     headrest_centre = np.array([headrest_x, headrest_centre_z])
     headrest_face = Plane(headrest_centre, np.array([1.0, 0.0]))
 
-    backrest_top = pivot + p(i + "backrest_length") * backrest_axis
-    dashboard_face = Plane(np.array([p(i + "dashboard_x"), head_com[1] - 0.3]), np.array([-1.0, 0]))
-    airbag_face = Plane(np.array([p(i + "airbag_x"), head_com[1]]), np.array([-1.0, 0.0]))
+    backrest_top = pivot + d.backrest_length * backrest_axis
+    dashboard_face = Plane(np.array([d.dashboard_x, head_com[1] - 0.3]), np.array([-1.0, 0]))
+    airbag_face = Plane(np.array([d.airbag_x, head_com[1]]), np.array([-1.0, 0.0]))
 
     geometry = CabinGeometry(
         hpoint=hpoint,

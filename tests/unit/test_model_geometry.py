@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 
 from crashlab.errors import ModelError
-from crashlab.model.geometry import NECK_JOINTS, cabin_geometry, vehicle_geometry
+from crashlab.model.geometry import (
+    NECK_JOINTS,
+    CabinDimensions,
+    VehicleDimensions,
+    cabin_geometry,
+    vehicle_geometry,
+)
+from crashlab.model.params import from_scenario
 from crashlab.scenario import load_scenario
 
 BASE = Path(__file__).resolve().parents[2] / "scenarios" / "base.yaml"
@@ -18,7 +25,7 @@ def base():
 
 
 def test_vehicle_points(base):
-    v = vehicle_geometry(base.__getitem__)
+    v = vehicle_geometry(from_scenario(VehicleDimensions, base))
     # wheelbase and overall length from the scenario, to float precision
     assert v.front_axle[0] - v.rear_axle[0] == pytest.approx(base["vehicle_geometry.wheelbase"])
     length = v.front_bumper[0] - v.rear_bumper[0]
@@ -30,7 +37,7 @@ def test_vehicle_points(base):
 
 
 def test_occupant_touches_seat_and_clears_headrest(base):
-    c = cabin_geometry(base.__getitem__)
+    c = cabin_geometry(from_scenario(CabinDimensions, base))
     # torso back points lie on the backrest face: gap zero at design (float precision)
     for point in c.torso_back_points:
         assert np.dot(point - c.backrest_face.point, c.backrest_face.normal) == pytest.approx(
@@ -48,10 +55,10 @@ def test_occupant_touches_seat_and_clears_headrest(base):
 def test_headrest_far_from_head_height_is_impossible(base):
     sc = base.with_overrides(["interior.headrest_height=0.3 m"])
     with pytest.raises(ModelError, match="headrest"):
-        cabin_geometry(sc.__getitem__)
+        cabin_geometry(from_scenario(CabinDimensions, sc))
 
 
 def test_airbag_behind_the_face_is_impossible(base):
     sc = base.with_overrides(["interior.airbag_x=-0.3 m"])
     with pytest.raises(ModelError, match="airbag"):
-        cabin_geometry(sc.__getitem__)
+        cabin_geometry(from_scenario(CabinDimensions, sc))

@@ -22,16 +22,16 @@ from crashcases import solve_case  # noqa: E402
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 # Read outside the model: by the solver, the signals and criteria, the export.
 NOT_MODEL = ("solver.", "settle.", "output.", "criteria.", "collision.duration")
-# The design posture (crashlab.model.geometry) reads these for the whole cabin at once.
-GEOMETRY = ("vehicle_geometry.", "interior.", "occupant.")
 
 
 def _attribute_of_each_field() -> dict[str, set[str]]:
     owners: dict[str, set[str]] = defaultdict(set)
     from crashlab.model.build import World
+    from crashlab.model.geometry import CabinDimensions, VehicleDimensions
 
-    for path, attribute in ((p, a) for a, p in field_paths(World).items()):
-        owners[path].add(f"World.{attribute}")
+    for cls in (World, VehicleDimensions, CabinDimensions):
+        for attribute, path in field_paths(cls).items():
+            owners[path].add(f"{cls.__name__}.{attribute}")
     for parts in PARTS.values():
         for part in parts:
             for attribute, path in field_paths(part.module.Params, part.names).items():
@@ -42,7 +42,7 @@ def _attribute_of_each_field() -> dict[str, set[str]]:
 def test_every_model_field_is_one_part_attribute():
     owners = _attribute_of_each_field()
     model_fields = [p for p in FIELDS if not p.startswith(NOT_MODEL)]
-    unread = [p for p in model_fields if p not in owners and not p.startswith(GEOMETRY)]
+    unread = [p for p in model_fields if p not in owners]
     assert not unread, f"scenario fields no part reads: {unread}"
     unknown = [p for p in owners if p not in FIELDS]
     assert not unknown, f"parts read fields the schema lacks: {unknown}"

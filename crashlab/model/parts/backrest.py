@@ -13,7 +13,7 @@ from crashlab.model.params import scenario_field
 @dataclass(frozen=True)
 class Params:
     mass: float = scenario_field("interior.upper_seat_mass")  # [kg]
-    length: float = scenario_field("interior.backrest_length")  # pivot to top [m]
+    backrest_length: float = scenario_field("interior.backrest_length")  # pivot to top [m]
     inertia: float = scenario_field("interior.backrest_inertia")  # about its COM [kg m^2]
     stiffness: float = scenario_field("interior.backrest_stiffness")  # recline [N m/rad]
     damping: float = scenario_field("interior.backrest_damping")  # [N m s/rad]
@@ -22,7 +22,8 @@ class Params:
 def add(asm: Assembly, params: Params) -> None:
     c = asm.cabin
     pivot = c.backrest_pivot
-    own = (params.mass, 0.5 * params.length * c.backrest_axis, params.inertia)  # from the pivot
+    # its own mass, COM half way up from the pivot, inertia (the headrest may join it)
+    own = (params.mass, 0.5 * params.backrest_length * c.backrest_axis, params.inertia)
     backrest = Link(
         "backrest",
         exu.JointType.RevoluteZ,
