@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pandas as pd
 
@@ -35,6 +37,41 @@ def summarise(histories: pd.DataFrame, trigger_time: float | None) -> dict[str, 
         # frontal: the flexion phase is negative x, the extension (rebound) phase positive
         put("head_acceleration_x_max", head_x.max(), "m/s^2", "most positive head x (head frame)")
         put("head_acceleration_x_min", head_x.min(), "m/s^2", "most negative head x (head frame)")
+    _vehicle_peaks(t, histories, put)
+    value, when = peak(t, histories["sensor_acceleration_x"].to_numpy())
+    put("sensor_acceleration_peak", value, "m/s^2", "headrest sensor, largest |longitudinal|")
+    put(
+        "trigger_time",
+        float("nan") if trigger_time is None else trigger_time,
+        "s",
+        "active headrest trigger time (NaN: not triggered)",
+    )
+    value, when = peak(t, histories["head_torso_rotation_deg"].to_numpy())
+    put("head_torso_rotation_peak", value, "deg", "largest |head-torso rotation| (+ extension)")
+    put("head_torso_rotation_peak_time", when, "s", "time of the head-torso rotation peak")
+    value, when = peak(t, histories["head_torso_displacement_x"].to_numpy())
+    put(
+        "head_torso_displacement_x_peak",
+        value,
+        "m",
+        "largest |head CG - T1 x displacement| from the start, vehicle frame",
+    )
+    _restraint_peaks(t, histories, put)
+    stroke = histories["headrest_stroke"].to_numpy()
+    put(
+        "headrest_stroke_peak",
+        stroke.max() if stroke.size else float("nan"),
+        "m",
+        "largest forward headrest travel",
+    )
+    return s
+
+
+Put = Callable[[str, float, str, str], None]
+
+
+def _vehicle_peaks(t: np.ndarray, histories: pd.DataFrame, put: Put) -> None:
+    """Δv [km/h], final speed [km/h] and acceleration peak of each vehicle."""
     for k in ("1", "2"):
         if f"vehicle_{k}_velocity_x" not in histories:
             continue  # a sled run has no striker
@@ -61,24 +98,10 @@ def summarise(histories: pd.DataFrame, trigger_time: float | None) -> dict[str, 
             f"vehicle {k} largest |x acceleration| (sign kept)",
         )
         put(f"vehicle_{k}_acceleration_peak_time", when, "s", f"time of vehicle {k}'s peak")
-    value, when = peak(t, histories["sensor_acceleration_x"].to_numpy())
-    put("sensor_acceleration_peak", value, "m/s^2", "headrest sensor, largest |longitudinal|")
-    put(
-        "trigger_time",
-        float("nan") if trigger_time is None else trigger_time,
-        "s",
-        "active headrest trigger time (NaN: not triggered)",
-    )
-    value, when = peak(t, histories["head_torso_rotation_deg"].to_numpy())
-    put("head_torso_rotation_peak", value, "deg", "largest |head-torso rotation| (+ extension)")
-    put("head_torso_rotation_peak_time", when, "s", "time of the head-torso rotation peak")
-    value, when = peak(t, histories["head_torso_displacement_x"].to_numpy())
-    put(
-        "head_torso_displacement_x_peak",
-        value,
-        "m",
-        "largest |head CG - T1 x displacement| from the start, vehicle frame",
-    )
+
+
+def _restraint_peaks(t: np.ndarray, histories: pd.DataFrame, put: Put) -> None:
+    """Peak push of every contact, largest and most negative force of every belt [N]."""
     for column in histories.columns:
         if column.startswith("contact_"):  # compressive positive: the peak is the largest push
             value, when = peak(t, histories[column].to_numpy(), absolute=False)
@@ -99,14 +122,6 @@ def summarise(histories: pd.DataFrame, trigger_time: float | None) -> dict[str, 
                 "N",
                 f"most negative {column.replace('_', ' ')} (the spring pulling forward)",
             )
-    stroke = histories["headrest_stroke"].to_numpy()
-    put(
-        "headrest_stroke_peak",
-        stroke.max() if stroke.size else float("nan"),
-        "m",
-        "largest forward headrest travel",
-    )
-    return s
 
 
 # Criteria are computed at this rate [Hz], whatever output.sample_rate is: CFC 1000 needs more

@@ -96,24 +96,7 @@ def add(asm: Assembly, params: Params) -> None:
             joint,
         )
         parent = name
-    # the occupant rides in vehicle 1 (its part comes first)
-    asm.initial_velocity[NAME] = asm.initial_velocity["vehicle_1"]
-    sites = {
-        "head": Site(NAME, "head", c.head_com, c.head_radius),
-        "chin": Site(NAME, "head", c.chin),
-        "t1": Site(NAME, "upper_body", c.t1),
-        "chest_front": Site(NAME, "upper_body", c.chest_front),
-        "pelvis_rear": Site(NAME, "lower_body", c.pelvis_points[0]),
-        "pelvis_front": Site(NAME, "lower_body", c.pelvis_points[1]),
-        "pelvis_back": Site(NAME, "lower_body", c.pelvis_back),
-        "lap": Site(NAME, "lower_body", c.lap_point),
-        "torso_back_lower": Site(NAME, "upper_body", c.torso_back_points[0]),
-        "torso_back_upper": Site(NAME, "upper_body", c.torso_back_points[1]),
-    }
-    for name, site in sites.items():
-        asm.add_site(name, site)
-    # the chest is a patch, not a plane: from the chin's design height down the sternum
-    asm.add_surface("chest", Surface(NAME, "upper_body", c.torso_front, CHEST_EXTENT))
+    _name_points(asm)
     asm.declare_outputs(
         "occupant",
         "head_acceleration_x",
@@ -134,3 +117,26 @@ def add(asm: Assembly, params: Params) -> None:
             for axis in ("x", "z")
         ),
     )
+
+
+def _name_points(asm: Assembly) -> None:
+    """The points and the chest surface that contacts, belts and sensors act on."""
+    c = asm.cabin
+    # the occupant rides in vehicle 1 (its part comes first)
+    asm.initial_velocity[NAME] = asm.initial_velocity["vehicle_1"]
+    sites = {
+        "head": Site(NAME, "head", c.head_com, c.head_radius),
+        "chin": Site(NAME, "head", c.chin),
+        "t1": Site(NAME, "upper_body", c.t1),
+        "chest_front": Site(NAME, "upper_body", c.chest_front),
+        "pelvis_rear": Site(NAME, "lower_body", c.pelvis_points[0]),
+        "pelvis_front": Site(NAME, "lower_body", c.pelvis_points[1]),
+        "pelvis_back": Site(NAME, "lower_body", c.pelvis_back),
+        "lap": Site(NAME, "lower_body", c.lap_point),
+        "torso_back_lower": Site(NAME, "upper_body", c.torso_back_points[0]),
+        "torso_back_upper": Site(NAME, "upper_body", c.torso_back_points[1]),
+    }
+    for name, site in sites.items():
+        asm.add_site(name, site)
+    # the chest is a patch, not a plane: from the chin's design height down the sternum
+    asm.add_surface("chest", Surface(NAME, "upper_body", c.torso_front, CHEST_EXTENT))
