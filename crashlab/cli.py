@@ -547,7 +547,7 @@ def validate(
     payload: object = None
     met = True
     try:
-        from crashlab import validation
+        from crashlab import validation, validation_pipeline
         from crashlab.validation.compare import DEFAULT_OUT
 
         rule = validation.Criterion.parse(criterion) if criterion else None
@@ -565,7 +565,7 @@ def validate(
                 for o in check.outcomes
             ]
         elif batch is not None:
-            report = validation.validate_batch(
+            report = validation_pipeline.validate_batch(
                 batch,
                 None if out is None else out / "batch",
                 criterion=rule,
@@ -593,7 +593,7 @@ def validate(
 
             folder = None if out is None else out / test_name(data)
             with _status(f"Validating {data} (simulation and comparison) ...", quiet):
-                report = validation.validate(
+                report = validation_pipeline.validate(
                     scenario,
                     data,
                     folder,

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from crashcases import Run
+from crashcases import ADDED_SINCE_GOLDEN, Run
 
 from crashlab.signals import mechanical_energy
 
@@ -67,7 +67,10 @@ def history_differences(run: Run, name: str) -> dict[str, float]:
     energy = mechanical_energy(run.model, run.raw)
     new = {f"history/{c}": histories[c].to_numpy() for c in histories.columns}
     new.update({f"energy/{c}": energy[c].to_numpy() for c in energy.columns})
-    assert set(new) == set(stored.files), "recorded columns changed"
+    # columns added after the golden reference was recorded: the animation's vehicle positions
+    # (issue 14); any other change of the recorded columns is caught
+    added = {f"history/{c}" for c in ADDED_SINCE_GOLDEN if c in histories.columns}
+    assert set(new) - added == set(stored.files), "recorded columns changed"
     out = {}
     for column in stored.files:
         ref, value = stored[column], new[column]

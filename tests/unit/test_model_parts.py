@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from collections import defaultdict
 from pathlib import Path
 
@@ -15,19 +16,22 @@ from crashlab.model.params import field_paths
 from crashlab.scenario import load_scenario
 from crashlab.scenario.schema import FIELDS
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "integration"))
+from crashcases import ADDED_SINCE_GOLDEN, solve_case  # noqa: E402
+
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 # Read outside the model: by the solver, the signals and criteria, the export.
 NOT_MODEL = ("solver.", "settle.", "output.", "criteria.", "collision.duration")
-# The design posture (crashlab.model.geometry) reads these for the whole cabin at once.
-GEOMETRY = ("vehicle_geometry.", "interior.", "occupant.")
 
 
 def _attribute_of_each_field() -> dict[str, set[str]]:
     owners: dict[str, set[str]] = defaultdict(set)
     from crashlab.model.build import World
+    from crashlab.model.geometry import CabinDimensions, VehicleDimensions
 
-    for path, attribute in ((p, a) for a, p in field_paths(World).items()):
-        owners[path].add(f"World.{attribute}")
+    for cls in (World, VehicleDimensions, CabinDimensions):
+        for attribute, path in field_paths(cls).items():
+            owners[path].add(f"{cls.__name__}.{attribute}")
     for parts in PARTS.values():
         for part in parts:
             for attribute, path in field_paths(part.module.Params, part.names).items():
@@ -38,7 +42,7 @@ def _attribute_of_each_field() -> dict[str, set[str]]:
 def test_every_model_field_is_one_part_attribute():
     owners = _attribute_of_each_field()
     model_fields = [p for p in FIELDS if not p.startswith(NOT_MODEL)]
-    unread = [p for p in model_fields if p not in owners and not p.startswith(GEOMETRY)]
+    unread = [p for p in model_fields if p not in owners]
     assert not unread, f"scenario fields no part reads: {unread}"
     unknown = [p for p in owners if p not in FIELDS]
     assert not unknown, f"parts read fields the schema lacks: {unknown}"
@@ -99,3 +103,19 @@ def test_sled_needs_the_trapezoidal_rule():
     )
     with pytest.raises(ModelError, match="trapezoidal"):
         build_model(scenario)
+
+
+@pytest.mark.parametrize("name", ["rear_33kmh", "sled_euroncap_medium_16kmh"])
+def test_every_signal_is_declared_by_one_part(name):
+    """Each part names the signals it produces; the histories are exactly those (and time),
+    in the order the golden reference recorded them."""
+    stored = np.load(Path(__file__).resolve().parents[1] / "data" / "golden" / "rear_33kmh.npz")
+    golden_order = [k.removeprefix("history/") for k in stored.files if k.startswith("history/")]
+    run = solve_case(name, ("collision.duration=0.02 s", "output.kinematics_times=[0.01]"))
+    columns = list(run.raw_histories.columns)
+    declared = [s for signals in run.model.outputs.values() for s in signals]
+    assert sorted(declared) == sorted(c for c in columns if c != "time")
+    if name == "rear_33kmh":
+        # the golden order, then the columns added since it was recorded (issue 14)
+        assert columns[: len(golden_order)] == golden_order
+        assert sorted(columns[len(golden_order) :]) == sorted(ADDED_SINCE_GOLDEN)

@@ -96,6 +96,32 @@ def add(asm: Assembly, params: Params) -> None:
             joint,
         )
         parent = name
+    _name_points(asm)
+    asm.declare_outputs(
+        "occupant",
+        "head_acceleration_x",
+        "head_acceleration_z",
+        "head_acceleration_resultant",
+        "head_torso_rotation_deg",
+        "head_torso_displacement_x",
+        "head_torso_displacement_z",
+        "t1_acceleration_x",
+        "t1_acceleration_z",
+        "head_velocity_x_relative",
+        "upper_neck_shear_x",
+        "upper_neck_tension_z",
+        "upper_neck_moment_y",
+        *(
+            f"{point}_{axis}"
+            for point in ("hpoint", "lumbar", *(f"neck_{k}" for k in range(NECK_JOINTS)), "head_cg")
+            for axis in ("x", "z")
+        ),
+    )
+
+
+def _name_points(asm: Assembly) -> None:
+    """The points and the chest surface that contacts, belts and sensors act on."""
+    c = asm.cabin
     # the occupant rides in vehicle 1 (its part comes first)
     asm.initial_velocity[NAME] = asm.initial_velocity["vehicle_1"]
     sites = {
@@ -114,18 +140,3 @@ def add(asm: Assembly, params: Params) -> None:
         asm.add_site(name, site)
     # the chest is a patch, not a plane: from the chin's design height down the sternum
     asm.add_surface("chest", Surface(NAME, "upper_body", c.torso_front, CHEST_EXTENT))
-    asm.declare_outputs(
-        "occupant",
-        "head_acceleration_x",
-        "head_acceleration_z",
-        "head_acceleration_resultant",
-        "head_torso_rotation_deg",
-        "head_torso_displacement_x",
-        "head_torso_displacement_z",
-        "t1_acceleration_x",
-        "t1_acceleration_z",
-        "head_velocity_x_relative",
-        "upper_neck_shear_x",
-        "upper_neck_tension_z",
-        "upper_neck_moment_y",
-    )

@@ -45,3 +45,11 @@ def add(asm: Assembly, params: Params) -> None:
     asm.settle_hold.append((NAME, tree.index[f"{NAME}_x"]))
     asm.initial_velocity[NAME] = direction * params.striker_speed
     asm.declare_outputs("striker", "vehicle_2_velocity_x", "vehicle_2_acceleration_x")
+    # its pitch, CG and wheel centres in the model frame, for the animation
+    asm.declare_outputs(
+        "striker",
+        "vehicle_2_pitch_deg",
+        "vehicle_2_x",
+        "vehicle_2_z",
+        *(f"vehicle_2_{axle}_wheel_{c}" for axle in ("front", "rear") for c in "xz"),
+    )

@@ -33,6 +33,13 @@ def add(asm: Assembly, params: Params) -> None:
     asm.declare_outputs(
         "struck_vehicle", "vehicle_1_velocity_x", "vehicle_1_acceleration_x", "vehicle_1_pitch_deg"
     )
+    # its CG and wheel centres in the model frame, for the animation
+    asm.declare_outputs(
+        "struck_vehicle",
+        "vehicle_1_x",
+        "vehicle_1_z",
+        *(f"vehicle_1_{axle}_wheel_{c}" for axle in ("front", "rear") for c in "xz"),
+    )
 
 
 def add_body(tree: Tree, cg: np.ndarray, mass: float, pitch_radius: float) -> None:
