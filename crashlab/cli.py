@@ -16,7 +16,10 @@ Exit codes:
 from __future__ import annotations
 
 import math
+import os
+import signal
 import sys
+import threading
 import warnings
 from collections.abc import Callable
 from pathlib import Path
@@ -77,7 +80,9 @@ def _fail(
     """One ``Error:`` line for ``exc`` and the exit code of its kind (``--debug`` re-raises)."""
     if debug:
         raise exc
-    if isinstance(exc, KeyboardInterrupt):
+    if isinstance(exc, KeyboardInterrupt) or _CTRL_C:
+        # (an error that follows a Ctrl-C is the interruption: Exudyn's import, for one,
+        # reports a KeyboardInterrupt as a broken installation)
         _error(interrupted)
         raise typer.Exit(EXIT_INTERRUPTED) from None
     if isinstance(exc, SolverError):
@@ -213,6 +218,31 @@ def main(
 ) -> None:
     """Open, scriptable occupant crash simulation (frontal and rear-end, active headrest)."""
     ctx.obj = {"debug": debug}
+    _note_ctrl_c(ctx)
+
+
+# Ctrl-C presses seen while the current command runs (see _note_ctrl_c)
+_CTRL_C: list[int] = []
+
+
+def _note_ctrl_c(ctx: typer.Context) -> None:
+    """Note Ctrl-C while the command runs; Python's own handler still raises KeyboardInterrupt.
+
+    Code that catches broad exceptions can turn the KeyboardInterrupt into another error; the
+    note lets :func:`_fail` report it as the interruption it was (exit 130). The handler is
+    put back when the command ends.
+    """
+    _CTRL_C.clear()
+    previous = signal.getsignal(signal.SIGINT)
+    if not callable(previous) or threading.current_thread() is not threading.main_thread():
+        return
+
+    def note(signum: int, frame) -> None:
+        _CTRL_C.append(signum)
+        previous(signum, frame)
+
+    signal.signal(signal.SIGINT, note)
+    ctx.call_on_close(lambda: signal.signal(signal.SIGINT, previous))
 
 
 @app.command()
@@ -614,8 +644,19 @@ app.command("sweep")(
 
 
 def cli() -> None:
-    """Entry point for ``python -m crashlab``."""
-    app(prog_name="crashlab")
+    """Entry point of the ``crashlab`` console script and ``python -m crashlab``."""
+    try:
+        app(prog_name="crashlab")
+    except SystemExit as done:
+        if done.code != EXIT_INTERRUPTED:
+            raise
+        # A KeyboardInterrupt that arrived while Exudyn ran Python code for the solver leaves
+        # CPython's "unhandled Ctrl-C" flag set, even though crashlab handled it; at exit the
+        # interpreter would then kill itself with SIGINT (status -2, not 130). Everything is
+        # closed and written by now: leave with 130 directly.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(EXIT_INTERRUPTED)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -10,16 +10,14 @@ The CLI calls these; so can a notebook::
 from __future__ import annotations
 
 import hashlib
-import signal
-import threading
 import time as wallclock
-from collections.abc import Iterable, Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 from crashlab.errors import ExportError, ScenarioError, SolverError
 from crashlab.export import PlotWorker, write_results
+from crashlab.interrupts import interrupt_wins
 from crashlab.model.build import build_model
 from crashlab.names import check_name, output_folder
 from crashlab.result import RunResult
@@ -31,43 +29,6 @@ from crashlab.solve import solve
 OVERRIDE_LABEL = "--set"
 NAME_OPTION = "--name"
 _META_OVERRIDES = ("name", "description")  # overrides that change no value of the run
-
-
-@contextmanager
-def interrupt_wins() -> Iterator[None]:
-    """Ctrl-C inside the block ends it in KeyboardInterrupt, whatever the solver made of it.
-
-    Exudyn calls crashlab's Python user functions from C++; a KeyboardInterrupt raised in one
-    is caught there and comes back as a failed solve ("settling did not converge", exit 3)
-    or a stopped integration. The handler notes that Ctrl-C was pressed, so the block can
-    be ended as what it is: an interruption (exit 130, not stored as a failed run).
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.getsignal(signal.SIGINT)
-    if not callable(previous):  # SIG_IGN (a Dask worker, the plot child) or SIG_DFL: leave it
-        yield
-        return
-    pressed: list[bool] = []
-
-    def note(signum: int, frame: Any) -> None:
-        pressed.append(True)
-        previous(signum, frame)  # the default handler raises KeyboardInterrupt
-
-    signal.signal(signal.SIGINT, note)
-    try:
-        yield
-    except KeyboardInterrupt:
-        raise
-    except BaseException:
-        if pressed:
-            raise KeyboardInterrupt from None
-        raise
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    if pressed:
-        raise KeyboardInterrupt
 
 
 def scenario_overrides(scenario: Scenario) -> tuple[str, ...]:
