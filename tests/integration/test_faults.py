@@ -212,8 +212,8 @@ def test_run_survives_a_fault_then_reruns(case: int, tmp_path: Path) -> None:
     # a complete earlier result in the same folder: after the fault it must still be whole
     crashlab.run(scenario, out=out, overrides=FAST, name="run")
     folder = out / "run"
+    # (run.json holds the run's wall times: two runs never have the same one)
     first = json.loads((folder / "run.json").read_text("utf-8"))
-    time.sleep(1.1)  # run.json's creation time has a resolution of 1 s
     args = ["run", str(scenario), "--out", str(out), "--name", "run", "-q"]
     proc = _start([*args, *[a for o in FAST for a in ("--set", o)]], tmp_path)
     code, err = _fault(proc, kind, rng.uniform(0.3, 4.0))
