@@ -216,7 +216,15 @@ def test_run_survives_a_fault_then_reruns(case: int, tmp_path: Path) -> None:
     first = json.loads((folder / "run.json").read_text("utf-8"))
     args = ["run", str(scenario), "--out", str(out), "--name", "run", "-q"]
     proc = _start([*args, *[a for o in FAST for a in ("--set", o)]], tmp_path)
-    code, err = _fault(proc, kind, rng.uniform(0.3, 4.0))
+    if rng.random() < 0.5:  # in the start, the loading or the solve
+        code, err = _fault(proc, kind, rng.uniform(*START_WINDOW))
+    else:  # while the results folder is written: once its temporary folder exists
+        deadline = time.monotonic() + 120
+        while proc.poll() is None and not any(out.glob(".run.tmp-*")):
+            assert time.monotonic() < deadline
+            time.sleep(0.005)
+        code, err = _fault(proc, kind, rng.uniform(0.0, 0.5))
+        _count("run: fault while writing")
     _check_exit(code, err, kind)
     info = json.loads((folder / "run.json").read_text("utf-8"))
     listed = set(info["files"])
