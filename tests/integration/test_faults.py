@@ -213,11 +213,19 @@ def test_run_survives_a_fault_then_reruns(case: int, tmp_path: Path) -> None:
     # a complete earlier result in the same folder: after the fault it must still be whole
     crashlab.run(scenario, out=out, overrides=FAST, name="run")
     folder = out / "run"
+    # (run.json holds the run's wall times: two runs never have the same one)
     first = json.loads((folder / "run.json").read_text("utf-8"))
-    time.sleep(1.1)  # run.json's creation time has a resolution of 1 s
     args = ["run", str(scenario), "--out", str(out), "--name", "run", "-q"]
     proc = _start([*args, *[a for o in FAST for a in ("--set", o)]], tmp_path)
-    code, err = _fault(proc, kind, rng.uniform(0.3, 4.0))
+    if rng.random() < 0.5:  # in the start, the loading or the solve
+        code, err = _fault(proc, kind, rng.uniform(*START_WINDOW))
+    else:  # while the results folder is written: once its temporary folder exists
+        deadline = time.monotonic() + 120
+        while proc.poll() is None and not any(out.glob(".run.tmp-*")):
+            assert time.monotonic() < deadline
+            time.sleep(0.005)
+        code, err = _fault(proc, kind, rng.uniform(0.0, 0.5))
+        _count("run: fault while writing")
     _check_exit(code, err, kind)
     info = json.loads((folder / "run.json").read_text("utf-8"))
     listed = set(info["files"])
