@@ -6,7 +6,7 @@
 # listed under compare.outputs, active against passive at each speed.
 name: headrest_speeds
 description: Rear-end impact at 20, 31 and 40 km/h, passive vs. active headrest (paper Section 5).
-base: ../scenarios/rear_31kmh_passive.yaml    # 0.5 ms step, as the Section 5 scenarios
+base: ../scenarios/rear_31kmh_passive.yaml    # 0.25 ms step, as the Section 5 scenarios
 design:
   method: grid
   parameters:

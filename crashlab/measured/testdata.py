@@ -35,7 +35,7 @@ gravity where an acceleration is meant). ::
         sign: -1                           # SAE J211 dummy z is down, crashlab's head z is up
       vehicle_1_velocity_x:
         file: iso/T1234.mme                # ISO-MME: the .mme file or its folder
-        code: 10VEHCCG0000VEXD             # channel, laboratory or customer channel code
+        code: 10VEHCCG0000VEX0             # channel, laboratory or customer channel code
         unit: km/h                         # optional for ISO-MME: overrides the header unit
         scale: 1.0                         # optional factor applied before the unit
 
