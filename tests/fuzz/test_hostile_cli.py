@@ -1,0 +1,163 @@
+"""Hostile command lines and what a new user tries first: shipped files by name, `init`,
+bounded options, a --scheduler that is not Dask, study files that are too big or ambiguous."""
+
+from __future__ import annotations
+
+import json
+import socket
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from crashlab.cli import app
+from crashlab.errors import InputError
+from crashlab.study.scheduler import check_address
+
+ROOT = Path(__file__).resolve().parents[2]
+SHORT = "collision.duration=0.3 s"  # a real run of about a second
+
+
+@pytest.fixture
+def invoke(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    """The CLI in-process, in tmp_path (a fresh folder: no scenarios/ next to it)."""
+    monkeypatch.chdir(tmp_path)
+    runner = CliRunner()
+    return lambda *args: runner.invoke(app, [str(a) for a in args])
+
+
+def one_error(result) -> str:
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert result.exit_code == 2, result.output
+    assert len(lines) == 1 and lines[0].startswith("Error: "), result.output
+    return lines[0]
+
+
+# ------------------------------------------------------------------------------ shipped files
+
+
+def test_shipped_scenarios_by_name_from_anywhere(invoke, tmp_path: Path) -> None:
+    listed = invoke("scenarios", "--json")
+    assert listed.exit_code == 0
+    names = {row["name"] for row in json.loads(listed.stdout)}
+    assert {"rear_33kmh", "frontal_35kmh", "headrest_speeds"} <= names and "base" not in names
+    ran = invoke("run", "rear_33kmh", "--set", SHORT, "--set", "output.plots=false", "--json")
+    assert ran.exit_code == 0, ran.output
+    out = json.loads(ran.stdout)
+    assert Path(out["folder"]) == Path("results") / "rear_33kmh"
+    assert (tmp_path / "results" / "rear_33kmh" / "run.json").is_file()
+    assert out["summary"]["vehicle_1_delta_v"]["unit"] == "km/h"
+
+
+def test_init_copies_and_never_overwrites(invoke, tmp_path: Path) -> None:
+    first = invoke("init", "work")
+    assert first.exit_code == 0, first.output
+    copied = tmp_path / "work" / "scenarios" / "rear_33kmh.yaml"
+    assert copied.read_bytes() == (ROOT / "scenarios" / "rear_33kmh.yaml").read_bytes()
+    assert (tmp_path / "work" / "scenarios" / "pulses" / "iihs_16kmh.csv").is_file()
+    assert (tmp_path / "work" / "validation_data" / "paper_targets.yaml").is_file()
+    copied.write_text("# mine\n")
+    again = invoke("init", "work")
+    assert "would overwrite" in one_error(again)
+    assert copied.read_text() == "# mine\n"  # untouched
+
+
+# ------------------------------------------------------------------------------ options
+
+
+def test_bounded_options(invoke, tmp_path: Path) -> None:
+    assert "--sample-rate" in one_error(invoke("validate", "--data", ".", "--sample-rate", "0"))
+    assert "--workers" in one_error(invoke("sweep", "headrest_design", "-j", "500"))
+    (tmp_path / "empty").mkdir()
+    assert "no test folders" in one_error(invoke("validate", "--batch", "empty"))
+    two = invoke("validate", "rear_33kmh", "frontal_35kmh", "--data", ".")
+    assert "one SCENARIO" in one_error(two)
+    assert invoke("--version").stdout.startswith("crashlab ")
+
+
+# ------------------------------------------------------------------------------ scheduler
+
+
+@pytest.fixture
+def tcp_server() -> Iterator[callable]:
+    """A local plain TCP server that sends ``payload`` (None: nothing) to every client."""
+    sockets: list[socket.socket] = []
+
+    def start(payload: bytes | None) -> str:
+        srv = socket.socket()
+        srv.bind(("127.0.0.1", 0))
+        srv.listen(4)
+        sockets.append(srv)
+
+        def serve() -> None:
+            while True:
+                try:
+                    conn, _ = srv.accept()
+                except OSError:
+                    return
+                if payload:
+                    conn.sendall(payload)
+                time.sleep(2.0)
+                conn.close()
+
+        threading.Thread(target=serve, daemon=True).start()
+        return f"tcp://127.0.0.1:{srv.getsockname()[1]}"
+
+    yield start
+    for srv in sockets:
+        srv.close()
+
+
+def test_scheduler_that_is_not_dask(invoke, tcp_server) -> None:
+    # an SSH banner read as a Dask frame length asked for exbibytes before
+    address = tcp_server(b"SSH-2.0-OpenSSH_9.6\r\n")
+    line = one_error(invoke("sweep", "headrest_design", "--scheduler", address, "--out", "o"))
+    assert address in line and "not as a Dask scheduler" in line
+    start = time.perf_counter()  # the check alone (the command's imports vary with the load)
+    with pytest.raises(InputError, match="not as a Dask scheduler"):
+        check_address(address)
+    assert time.perf_counter() - start < 2.0
+    assert not Path("o").exists()  # refused before the study folder is made
+    line = one_error(invoke("sweep", "headrest_design", "--scheduler", "http://host:1"))
+    assert "unknown scheme 'http://'" in line
+
+
+def test_silent_server_times_out(tcp_server) -> None:
+    address = tcp_server(None)  # like a web server: waits for a request, says nothing
+    start = time.perf_counter()
+    with pytest.raises(InputError, match="no Dask scheduler answered within 0.5 s"):
+        check_address(address, timeout=0.5)
+    assert time.perf_counter() - start < 2.0
+
+
+# ------------------------------------------------------------------------------ study files
+
+
+def _study(tmp_path: Path, design: str, fixed: str = "[output.plots=false]") -> Path:
+    path = tmp_path / "s.yaml"
+    base = ROOT / "scenarios" / "rear_33kmh.yaml"
+    path.write_text(f"name: s\nbase: {base}\ndesign:\n{design}\nfixed: {fixed}\n")
+    return path
+
+
+def test_study_limits_duplicates_and_fixed(invoke, tmp_path: Path) -> None:
+    huge = "  method: lhs\n  samples: 1000000000\n  parameters:\n"
+    huge += "    headrest.force: {range: [400 N, 1200 N]}"
+    line = one_error(invoke("sweep", _study(tmp_path, huge), "--scheduler", "serial"))
+    assert "s.yaml" in line and "design.samples" in line and "design.max_runs" in line
+    grid = "  method: grid\n  parameters:\n" + "".join(
+        f"    {p}: {{range: [1 m, 2 m], levels: 1000}}\n"
+        for p in ("interior.backset", "interior.cushion_height", "interior.dashboard_x")
+    )
+    line = one_error(invoke("sweep", _study(tmp_path, grid.rstrip()), "--scheduler", "serial"))
+    assert "1e+09 runs" in line
+    small = "  method: grid\n  parameters:\n    headrest.mode: {values: [passive, active]}"
+    path = _study(tmp_path, small)
+    path.write_text(path.read_text() + "name: again\n")
+    assert "duplicate key 'name'" in one_error(invoke("sweep", path, "--scheduler", "serial"))
+    path = _study(tmp_path, small, fixed="[headrest.force=-400 N]")
+    line = one_error(invoke("sweep", path, "--scheduler", "serial", "--out", "o"))
+    assert "s.yaml (fixed[0])" in line and "headrest.force" in line and "--set" not in line
