@@ -16,7 +16,9 @@ Exit codes:
 from __future__ import annotations
 
 import contextlib
+import json
 import math
+import sqlite3
 import sys
 import warnings
 from collections.abc import Callable
@@ -203,7 +205,6 @@ def _json_number(value: object) -> object:
 
 
 def _print_json(data: object) -> None:
-    import json
 
     typer.echo(json.dumps(data, indent=2, ensure_ascii=False, default=str))
 
@@ -686,6 +687,16 @@ def _study_command(
                     bar.update(task, completed=done, total=total, failed=failed, eta=left)
 
                 result = runner(study, out, on_progress=on_progress, **kwargs)
+    except (sqlite3.DatabaseError, json.JSONDecodeError) as exc:
+        if debug:
+            raise
+        # a damaged store (a corrupted page, a truncated file): bad input, not a crash
+        folder = out if out is not None else Path("results") / getattr(study, "name", "")
+        _error(
+            f"{Path(folder) / 'study.sqlite'}: the study store cannot be read ({exc}); move it "
+            "aside and run the study again without --resume"
+        )
+        raise typer.Exit(EXIT_INPUT) from None
     except (Exception, KeyboardInterrupt) as exc:
         _fail(
             exc,

@@ -66,6 +66,7 @@ class _Raw:
     value: Any
     source: str
     origin: str
+    overridden: bool = False  # from --set, a study's fixed: or a test's overrides:
 
 
 _DEFAULTS: dict[str, _Raw] = {
@@ -323,7 +324,7 @@ def _apply_overrides(
     for path, value, origin, source in _override_pairs(overrides):
         _check_text(value, origin, path)
         if path in FIELDS:
-            raw[path] = _Raw(value, source, origin)
+            raw[path] = _Raw(value, source, origin, overridden=True)
         elif path in ("name", "description"):
             meta[path] = str(value)
         elif path in SECTIONS:
@@ -481,7 +482,11 @@ def _check_pulse_table(params: dict[str, Parameter], raw: dict[str, _Raw]) -> No
 
 
 # fields whose consistency messages also concern another field
-_RELATED = {"solver.step": ("collision.duration",), "output.sample_rate": ("collision.duration",)}
+_RELATED = {
+    "solver.step": ("collision.duration",),
+    "output.sample_rate": ("collision.duration",),
+    "output.kinematics_times": ("collision.duration",),
+}
 
 
 def _build(
@@ -528,7 +533,7 @@ def _build(
         path, message = problems[0]
         # a limit on duration / step: blame the one that was overridden, if one was
         for other in _RELATED.get(path, ()):
-            if raw[other].origin == OVERRIDE_FILE and raw[path].origin != OVERRIDE_FILE:
+            if raw[other].overridden and not raw[path].overridden:
                 path = other
         raise ScenarioError(message, file=raw[path].origin, field=path)
     if params["collision.type"].value == "sled" and params["sled.pulse"].value == "table":

@@ -161,3 +161,22 @@ def test_study_limits_duplicates_and_fixed(invoke, tmp_path: Path) -> None:
     path = _study(tmp_path, small, fixed="[headrest.force=-400 N]")
     line = one_error(invoke("sweep", path, "--scheduler", "serial", "--out", "o"))
     assert "s.yaml (fixed[0])" in line and "headrest.force" in line and "--set" not in line
+
+
+def test_corrupted_store_with_resume_is_one_error(invoke, tmp_path: Path) -> None:
+    import sqlite3
+
+    design = "  method: list\n  runs:\n    - {headrest.force: 500 N}"
+    path = _study(tmp_path, design, fixed="[collision.duration=0.35 s, output.plots=false]")
+    first = invoke("sweep", path, "--scheduler", "serial", "--no-plots", "--out", "o")
+    assert first.exit_code == 0, first.output
+    store = tmp_path / "o" / "s" / "study.sqlite"
+    db = sqlite3.connect(store)
+    db.execute("PRAGMA wal_checkpoint(TRUNCATE)")  # everything into the main file
+    db.close()
+    data = bytearray(store.read_bytes())
+    data[4096 + 100 : 3 * 4096] = b"\x5a" * (3 * 4096 - 4096 - 100)  # pages 2-3 overwritten
+    store.write_bytes(bytes(data))
+    again = invoke("sweep", path, "--scheduler", "serial", "--no-plots", "--out", "o", "--resume")
+    line = one_error(again)
+    assert "study.sqlite" in line and "cannot be read" in line

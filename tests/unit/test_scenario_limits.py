@@ -219,3 +219,9 @@ def test_a_shipped_scenario_is_found_by_name(tmp_path: Path, monkeypatch) -> Non
     monkeypatch.chdir(tmp_path)
     assert load_scenario("rear_33kmh").name == "rear_33kmh"
     assert "not found" in str(error_of("no_such_scenario"))
+
+
+def test_a_limit_blames_the_overridden_duration() -> None:
+    # base.yaml's kinematics times reach 0.3 s; the study's fixed duration is what is short
+    err = error_of(REAR, [Override("collision.duration=0.2 s", "s.yaml (fixed[0])")])
+    assert err.field == "collision.duration" and err.file == "s.yaml (fixed[0])"
