@@ -626,6 +626,19 @@ def metadata_path(folder: str | os.PathLike[str]) -> Path:
     return p / METADATA_FILE
 
 
+_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f]")
+
+
+def _check_text(value: Any, file: Path, field: str) -> None:
+    """A name, source or path with NUL or another control character is refused."""
+    if isinstance(value, str) and _CONTROL.search(value):
+        raise MeasuredDataError(
+            "contains a control character (NUL, escape, ...); expected plain text",
+            file=file,
+            field=field,
+        )
+
+
 def test_name(folder: str | os.PathLike[str]) -> str:
     """The test's ``name`` (default: its folder's name), read from the metadata alone."""
     meta_file = metadata_path(folder).absolute()
@@ -651,6 +664,8 @@ def load_test(folder: str | os.PathLike[str]) -> MeasuredTest:
     name = data.pop("name", base.name)
     source = data.pop("source", "not stated")
     scenario_raw = data.pop("scenario", None)
+    for key, value in (("name", name), ("source", source), ("scenario", scenario_raw)):
+        _check_text(value, meta_file, key)
     scenario = None
     if scenario_raw is not None:
         if not isinstance(scenario_raw, str) or not scenario_raw.strip():

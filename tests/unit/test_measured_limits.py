@@ -114,3 +114,8 @@ def test_unit_spellings_of_other_writers(unit: str) -> None:
 
 def test_g_spellings_stay_standard_gravity() -> None:
     assert si_factor("g", "m/s^2", file="f", field="unit") == G
+
+
+def test_nul_in_a_test_name_is_refused(tmp_path: Path) -> None:
+    err = _error(_folder(tmp_path, name="a\x00b"))
+    assert err.field == "name" and "control character" in err.detail
