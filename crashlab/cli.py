@@ -267,8 +267,10 @@ def run(
     ] = False,
     as_json: JsonOption = False,
 ) -> None:
-    """Simulate SCENARIO (a YAML file, or the name of a shipped scenario such as rear_33kmh)
-    and write results.xlsx, results.csv, plots and run.json."""
+    """Simulate SCENARIO and write results.xlsx, results.csv, plots and run.json.
+
+    SCENARIO is a YAML file, or the name of a shipped scenario (crashlab scenarios lists them).
+    """
     debug = bool((ctx.obj or {}).get("debug"))
     try:
         with warnings.catch_warnings(record=True) as caught:
