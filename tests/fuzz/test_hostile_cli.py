@@ -92,16 +92,19 @@ def tcp_server() -> Iterator[callable]:
         srv.listen(4)
         sockets.append(srv)
 
+        def answer(conn: socket.socket) -> None:
+            if payload:
+                conn.sendall(payload)
+            time.sleep(2.0)  # then hang up, as servers do with a client that says nothing
+            conn.close()
+
         def serve() -> None:
             while True:
                 try:
                     conn, _ = srv.accept()
                 except OSError:
                     return
-                if payload:
-                    conn.sendall(payload)
-                time.sleep(2.0)
-                conn.close()
+                threading.Thread(target=answer, args=(conn,), daemon=True).start()
 
         threading.Thread(target=serve, daemon=True).start()
         return f"tcp://127.0.0.1:{srv.getsockname()[1]}"
