@@ -122,7 +122,7 @@ SCHEMA: dict[str, Any] = {
         "type": enum("frontal", "rear", "sled"),
         "striker_speed": q("m/s", 0.0, True, hi=_SPEED_MAX, plausible=_SPEED_PLAUSIBLE),
         "struck_speed": q("m/s", 0.0, hi=_SPEED_MAX, plausible=_SPEED_PLAUSIBLE),
-        "contact_time": q("s", 0.0, plausible=(0.0, 1.0)),
+        "contact_time": nonneg("s"),
         "duration": q("s", 0.0, True, plausible=(0.0, 10.0)),
     },
     "sled": {
