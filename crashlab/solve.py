@@ -28,6 +28,32 @@ SOLVERS = {
 }
 IMPLICIT = ("generalized_alpha", "trapezoidal")
 
+# Event-aware stepping (implicit solvers, active headrest): near a threshold crossing of the
+# trigger signal, while the trigger waits out its minimum duration and around the actuator's
+# force onset, the step is solver.step / EVENT_REFINEMENT; elsewhere solver.step. Without it
+# the trigger and the onset were quantised to the 2 ms step: the rear 33 km/h active head peak
+# was 127.5 m/s^2 at 2 ms against 120.9 at 0.25 ms (issue 13; tests/integration/
+# test_convergence.py holds every shipped scenario within 1% of its half-step run).
+EVENT_REFINEMENT = 8
+# coarse steps of look-ahead: Exudyn applies a step size set in the pre-step function from the
+# step after the current one, so an event must be seen coming this many steps early
+EVENT_LOOKAHEAD = 3
+# coarse steps of fine stepping kept after the last event (the actuator's transient)
+EVENT_TAIL = 4
+
+# Contact gating: a one-sided contact whose gap stays open over the next step exerts exactly
+# zero force (Eq. 14, s(d) = 0 for d <= 0), so it is switched off (activeConnector) and costs
+# no marker evaluations; half the contact-steps of the rear 33 km/h run are open, and the run
+# is bit for bit the same (benchmarks/bench_speed.py). A contact is switched on again before
+# its gap can close: the next check comes after half the time the gap needs to shrink to
+# GATE_MARGIN at its measured closing speed plus GATE_SPEED, accelerating at GATE_ACCELERATION
+# (about 200 g: ten times the vehicles' and the head's peaks in the shipped scenarios).
+GATE_MARGIN = 2e-3  # [m]
+GATE_SPEED = 1.0  # [m/s]
+GATE_ACCELERATION = 2000.0  # [m/s^2]
+GATE_CLOSED_RECHECK = 5e-3  # [s] a touching contact is checked for opening this often
+GATE_MAX_INTERVAL = 20e-3  # [s]
+
 
 @dataclass
 class RawSolution:
@@ -153,6 +179,126 @@ def impact_settings(scenario) -> tuple[exu.SimulationSettings, exu.DynamicSolver
     return settings, SOLVERS[method]
 
 
+class _ContactGate:
+    """Switches open one-sided contacts off while their gap cannot close (see GATE_*)."""
+
+    def __init__(self, model: CrashModel):
+        self.contacts = [
+            (item, model.laws[name].reference)
+            for name, item in model.connectors.items()
+            if name in model.laws and model.laws[name].kind == "contact"
+        ]
+        n = len(self.contacts)
+        self.active = [True] * n
+        self.next_check = [-math.inf] * n
+        self.last = [(math.nan, math.nan)] * n  # (time, gap) of the last check
+        self.checks = 0
+        self.open_steps = 0
+        self.misses = 0  # an open contact found penetrating: its force was missed
+
+    def update(self, mbs: exu.MainSystem, t: float, h: float) -> None:
+        """Before the step from ``t`` [s] of length ``h`` [s] (the state is at ``t``)."""
+        distance = exu.OutputVariableType.Distance
+        for k, (item, reference) in enumerate(self.contacts):
+            if t >= self.next_check[k]:
+                gap = float(mbs.GetObjectOutput(item, distance)) - reference
+                self.checks += 1
+                t_last, gap_last = self.last[k]
+                first = not math.isfinite(gap_last) or t <= t_last
+                closing = 0.0 if first else max((gap_last - gap) / (t - t_last), 0.0)
+                self.last[k] = (t, gap)
+                speed = closing + GATE_SPEED
+                reach = speed * h + GATE_ACCELERATION * h * h  # how far it can close this step
+                open_ = gap > GATE_MARGIN + 2.0 * reach
+                if not self.active[k] and gap <= 0.0:
+                    self.misses += 1
+                if open_:
+                    room = gap - GATE_MARGIN - 2.0 * reach
+                    a = GATE_ACCELERATION
+                    time_to_close = (math.sqrt(speed * speed + 2.0 * a * room) - speed) / a
+                    wait = min(0.5 * time_to_close, GATE_MAX_INTERVAL)
+                    # a fresh contact is checked again next step to measure its closing speed
+                    self.next_check[k] = t + (0.0 if first else wait)
+                else:
+                    self.next_check[k] = t + GATE_CLOSED_RECHECK
+                if open_ == self.active[k]:
+                    mbs.SetObjectParameter(item, "activeConnector", not open_)
+                    self.active[k] = not open_
+            self.open_steps += not self.active[k]
+
+    def restore(self, mbs: exu.MainSystem) -> None:
+        """Every contact active again (the model as built)."""
+        for k, (item, _) in enumerate(self.contacts):
+            if not self.active[k]:
+                mbs.SetObjectParameter(item, "activeConnector", True)
+                self.active[k] = True
+
+
+class _EventStepper:
+    """Chooses the next step [s]: fine near the active headrest's events (see EVENT_*)."""
+
+    def __init__(self, controller, step: float, enabled: bool):
+        self.controller = controller
+        self.coarse = step
+        self.fine = step / EVENT_REFINEMENT
+        self.enabled = enabled and controller.enabled
+        self.fine_until = -math.inf
+        self.fine_steps = 0
+        self.repeated_steps = 0
+
+    def crossed(self, acceleration: float, h: float) -> bool:
+        """Whether the trigger signal crossed the threshold within the step of ``h`` [s]
+        that ends with the sensor at ``acceleration`` [m/s^2] (the controller's filter
+        applied, not fed: the controller sees the sample at the next step's start)."""
+        c = self.controller
+        if not self.enabled or not c.history or (c.latch and c.trigger_time is not None):
+            return False
+        before = c.history[-1][2]
+        after = acceleration
+        if c.cutoff > 0.0:
+            after = before + (1.0 - math.exp(-2.0 * math.pi * c.cutoff * h)) * (after - before)
+        return (after > c.threshold) != (before > c.threshold)
+
+    def _event_ahead(self, t: float) -> bool:
+        c = self.controller
+        horizon = EVENT_LOOKAHEAD * self.coarse
+        if c.trigger_time is not None:
+            onset = c.trigger_time + c.delay
+            ends = (onset, onset + c.ramp_time if c.profile == "ramp" else onset)
+            if any(t - self.coarse <= e <= t + horizon for e in ends):
+                return True
+            if c.latch:
+                return False  # latched: the threshold no longer matters
+        history = c.history
+        if not history:
+            return False
+        t1, _, f1, _ = history[-1]
+        above = f1 > c.threshold
+        if above and c.trigger_time is None:
+            return True  # waiting out the trigger's minimum duration
+        if len(history) < 2:
+            return False
+        t0, _, f0, _ = history[-2]
+        if (f0 > c.threshold) != above:
+            return True  # just crossed
+        if t1 <= t0:
+            return False
+        slope = (f1 - f0) / (t1 - t0)
+        # linear extrapolation of the filtered signal: does it cross within the horizon?
+        to_threshold = c.threshold - f1
+        return slope != 0.0 and 0.0 <= to_threshold / slope <= horizon + (t - t1)
+
+    def next_step(self, t: float) -> float:
+        if not self.enabled:
+            return self.coarse
+        if self._event_ahead(t):
+            self.fine_until = t + EVENT_TAIL * self.coarse
+        if t < self.fine_until:
+            self.fine_steps += 1
+            return self.fine
+        return self.coarse
+
+
 def solve(model: CrashModel) -> RawSolution:
     """Settle, then integrate the impact; a blow-up keeps what was computed so far."""
     sc = model.scenario
@@ -163,25 +309,59 @@ def solve(model: CrashModel) -> RawSolution:
     wall["settle"] = wallclock.perf_counter() - t0
 
     settings, solver_type = impact_settings(sc)
+    implicit = sc["solver.method"] in IMPLICIT
     mbs = model.mbs
     controller = model.controller
     sensor = model.sensors["headrest_sensor"]
     v1 = model.tree_nodes["vehicle_1"]
     pitch_index = model.trees["vehicle_1"].index["vehicle_1_body"]
+    # explicit methods choose their own steps (or need every contact for their error estimate)
+    gate = _ContactGate(model) if implicit else None
+    stepper = _EventStepper(controller, sc["solver.step"], enabled=implicit)
+    if stepper.enabled:
+        # the fine steps are recorded too (the sensors write every step)
+        settings.solution.sensors.writePeriod = stepper.fine * 0.999
 
-    def sample_sensor(mbs, t):
-        # Exudyn passes the step's end time, but the state (and so the sensor) is still the
-        # step's start: stamp the sample with the time it was taken, then hold it over the step
-        t_sample = t - mbs.sys["dynamicSolver"].it.currentStepSize
+    def longitudinal_acceleration(mbs) -> float:
         a = mbs.GetSensorValues(sensor)
         pitch = mbs.GetNodeOutput(v1, exu.OutputVariableType.Coordinates)[pitch_index]
-        longitudinal = float(rotate(a[:2], -pitch)[0])  # into the vehicle frame
+        return float(rotate(a[:2], -pitch)[0])  # into the vehicle frame
+
+    def pre_step(mbs, t):
+        # Exudyn passes the step's end time, but the state (and so the sensor) is still the
+        # step's start: stamp the sample with the time it was taken, then hold it over the step
+        h = mbs.sys["dynamicSolver"].it.currentStepSize
+        longitudinal = longitudinal_acceleration(mbs)
         if not math.isfinite(longitudinal):
             return False  # stops the solver; reported as a blow-up below
-        controller.update(t_sample, longitudinal)
+        controller.update(t - h, longitudinal)
+        if gate is not None:
+            gate.update(mbs, t - h, max(h, stepper.coarse))  # the next step may be coarse
         return True
 
-    mbs.SetPreStepUserFunction(sample_sensor)
+    def post_newton(mbs, t):
+        # a threshold crossing inside a coarse step: Exudyn repeats the step with a fine one
+        h = mbs.sys["dynamicSolver"].it.currentStepSize
+        if h > 1.5 * stepper.fine and stepper.crossed(longitudinal_acceleration(mbs), h):
+            stepper.fine_until = t + EVENT_TAIL * stepper.coarse
+            stepper.repeated_steps += 1
+            return [0.0, stepper.fine]
+        return [0.0, -1.0]
+
+    def post_step(mbs, t):
+        # the step size set here is the next step's (set in the pre-step function it would
+        # change the current step's integration formulas but not its end time)
+        it = mbs.sys["dynamicSolver"].it
+        was_fine = t < stepper.fine_until
+        wanted = stepper.next_step(t)
+        if wanted < it.currentStepSize or (was_fine and wanted > stepper.fine):
+            it.currentStepSize = wanted
+        return True
+
+    mbs.SetPreStepUserFunction(pre_step)
+    if stepper.enabled:
+        mbs.SetPostNewtonUserFunction(post_newton)
+        mbs.SetPostStepUserFunction(post_step)
     t1 = wallclock.perf_counter()
     failure = None
     try:
@@ -191,11 +371,22 @@ def solve(model: CrashModel) -> RawSolution:
             # Ctrl-C lands in a user function; Exudyn reports it as a solver error
             raise KeyboardInterrupt from None
         ok, failure = False, f"solver stopped: {error}"
+    finally:
+        if gate is not None:
+            gate.restore(mbs)
     wall["solve"] = wallclock.perf_counter() - t1
 
     data = {name: np.array(mbs.GetSensorStoredData(s)) for name, s in model.sensors.items()}
     history = np.array(controller.history) if controller.history else np.zeros((0, 4))
     stats = _solver_stats(mbs, sc["solver.method"])
+    if gate is not None:
+        stats["contact_gate_checks"] = gate.checks
+        stats["contact_gate_open_steps"] = gate.open_steps
+        stats["contact_gate_misses"] = gate.misses
+    if stepper.enabled:
+        stats["event_fine_steps"] = stepper.fine_steps
+        stats["event_repeated_steps"] = stepper.repeated_steps
+        stats["event_fine_step"] = stepper.fine
     end_time = settings.timeIntegration.endTime
     reached = float(data["vehicle_1_q"][-1, 0]) if len(data["vehicle_1_q"]) else 0.0
     finite = all(np.all(np.isfinite(v)) for v in data.values() if v.size)
