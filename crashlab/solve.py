@@ -48,6 +48,11 @@ EVENT_TAIL = 4
 # its gap can close: the next check comes after half the time the gap needs to shrink to
 # GATE_MARGIN at its measured closing speed plus GATE_SPEED, accelerating at GATE_ACCELERATION
 # (about 200 g: ten times the vehicles' and the head's peaks in the shipped scenarios).
+# the headrest guide counts as near its end stop within this distance plus its travel over
+# the look-ahead [m], unless it moves slower than GUIDE_REST_SPEED [m/s]
+GUIDE_MARGIN = 2e-3
+GUIDE_REST_SPEED = 0.02
+
 GATE_MARGIN = 2e-3  # [m]
 GATE_SPEED = 1.0  # [m/s]
 GATE_ACCELERATION = 2000.0  # [m/s^2]
@@ -245,6 +250,7 @@ class _EventStepper:
         self.fine_until = -math.inf
         self.fine_steps = 0
         self.repeated_steps = 0
+        self.stroke: float | None = None  # the headrest guide's end stop [m], if any
 
     def crossed(self, acceleration: float, h: float) -> bool:
         """Whether the trigger signal crossed the threshold within the step of ``h`` [s]
@@ -288,10 +294,23 @@ class _EventStepper:
         to_threshold = c.threshold - f1
         return slope != 0.0 and 0.0 <= to_threshold / slope <= horizon + (t - t1)
 
-    def next_step(self, t: float) -> float:
+    def guide_event(self, position: float, speed: float) -> bool:
+        """Whether the headrest's guide ([m], [m/s]) can reach or leave an end stop within the
+        look-ahead: a stiff impact that a coarse step resolves badly (measured: the 31 km/h
+        active head peak, at the moment the headrest hits its stop, was 7% off at 2 ms)."""
+        if self.stroke is None:
+            return False
+        horizon = EVENT_LOOKAHEAD * self.coarse
+        reach = abs(speed) * horizon + GUIDE_MARGIN
+        near_top = self.stroke - reach <= position and (speed > 0.0 or position > self.stroke)
+        near_bottom = position <= reach and (speed < 0.0 or position < 0.0)
+        # resting against a stop (held by the actuator) is no event
+        return (near_top or near_bottom) and abs(speed) > GUIDE_REST_SPEED
+
+    def next_step(self, t: float, guide: tuple[float, float] | None = None) -> float:
         if not self.enabled:
             return self.coarse
-        if self._event_ahead(t):
+        if self._event_ahead(t) or (guide is not None and self.guide_event(*guide)):
             self.fine_until = t + EVENT_TAIL * self.coarse
         if t < self.fine_until:
             self.fine_steps += 1
@@ -318,6 +337,9 @@ def solve(model: CrashModel) -> RawSolution:
     # explicit methods choose their own steps (or need every contact for their error estimate)
     gate = _ContactGate(model) if implicit else None
     stepper = _EventStepper(controller, sc["solver.step"], enabled=implicit)
+    guide_index = model.trees["vehicle_1"].index.get("headrest")
+    if stepper.enabled and guide_index is not None:
+        stepper.stroke = float(sc["headrest.stroke"])
     if stepper.enabled:
         # the fine steps are recorded too (the sensors write every step)
         settings.solution.sensors.writePeriod = stepper.fine * 0.999
@@ -353,7 +375,12 @@ def solve(model: CrashModel) -> RawSolution:
         # change the current step's integration formulas but not its end time)
         it = mbs.sys["dynamicSolver"].it
         was_fine = t < stepper.fine_until
-        wanted = stepper.next_step(t)
+        guide = None
+        if stepper.stroke is not None:
+            q = mbs.GetNodeOutput(v1, exu.OutputVariableType.Coordinates)
+            q_t = mbs.GetNodeOutput(v1, exu.OutputVariableType.Coordinates_t)
+            guide = (float(q[guide_index]), float(q_t[guide_index]))
+        wanted = stepper.next_step(t, guide)
         if wanted < it.currentStepSize or (was_fine and wanted > stepper.fine):
             it.currentStepSize = wanted
         return True

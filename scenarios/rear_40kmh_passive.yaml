@@ -10,8 +10,9 @@ collision:
 headrest:
   mode: {value: passive, source: "Section 5 (passive headrest)"}
 solver:
-  # Section 5 compares active with passive peaks: the trigger is sampled once per solver step,
-  # so the active runs converge more slowly in the step; 0.25 ms keeps every head peak within
-  # 0.5% of the 0.125 ms run (at 0.5 ms the 31 km/h active peak was 1.4% off), and the passive
-  # twin uses the same step.
-  step: {value: 0.25 ms, source: "calibrated: peak head acceleration within 0.5% of the half-step run (README, Performance)"}
+  # Section 5 compares active with passive peaks. crashlab refines the step around the active
+  # headrest's events (threshold crossing, trigger, end stop: crashlab/solve.py), so 1 ms keeps
+  # every head peak, in both modes, within 0.5% of the 0.5 ms run (tests/integration/
+  # test_convergence.py); at 2 ms the 40 km/h active peak was 2.8% off. The passive twin uses
+  # the same step.
+  step: {value: 1 ms, source: "calibrated: peak head acceleration within 1% of the half-step run, both headrest modes (tests/integration/test_convergence.py)"}

@@ -1,4 +1,9 @@
-"""The rear 33 km/h head acceleration peak converges as the solver step halves."""
+"""Converged by default: every shipped scenario, in both headrest modes, gives a head peak
+within 1% of the run at half its shipped solver step (issue 13).
+
+The active mode is what a user gets with ``--set headrest.mode=active``; before crashlab
+refined the step around the headrest's events, rear_33kmh active was 5% off at its 2 ms.
+"""
 
 from __future__ import annotations
 
@@ -9,45 +14,53 @@ from crashlab.scenario import load_scenario
 
 pytestmark = pytest.mark.slow
 
-STEPS_MS = (4, 2, 1)
-# 0.4 s covers the head peak (~0.12 s, checked below) and the rebound off the headrest
-DURATION = "collision.duration=0.4 s"
+# The Section 5 pairs differ only in headrest.mode, so the passive file run in both modes
+# stands for its active twin too (checked below).
+SHIPPED = (
+    "rear_33kmh",
+    "frontal_35kmh",
+    "rear_20kmh_passive",
+    "rear_31kmh_passive",
+    "rear_40kmh_passive",
+    "sled_euroncap_low_16kmh",
+    "sled_euroncap_medium_16kmh",
+    "sled_euroncap_high_24kmh",
+)
+TWINS = {f"rear_{v}kmh_active": f"rear_{v}kmh_passive" for v in (20, 31, 40)}
+MODES = ("passive", "active")
+# 0.3 s covers every head peak (0.10-0.14 s, checked below) and the head's first rebound;
+# the runs are cut there to keep the suite short
+SHORT = ("collision.duration=0.3 s", "output.kinematics_times=[0.1 s]")
+# the calibration criterion of every shipped solver.step (base.yaml, scenarios/*.yaml)
+TOLERANCE = 0.01
 
 
-@pytest.fixture(scope="module")
-def peaks(crash):
-    out = {}
-    for step in STEPS_MS:
-        summary = crash("rear_33kmh", DURATION, f"solver.step={step} ms").result.summary
-        out[step] = (
-            summary["head_acceleration_resultant_peak"].value,
-            summary["head_acceleration_resultant_peak_time"].value,
-        )
-    return out
+def _peak(crash, scenario: str, mode: str, step_ms: float):
+    run = crash(scenario, *SHORT, f"headrest.mode={mode}", f"solver.step={step_ms:g} ms")
+    assert run.result.complete, run.result.failure
+    # contact gating (crashlab/solve.py) switched no contact off that then penetrated
+    assert run.raw.stats.get("contact_gate_misses", 0) == 0
+    summary = run.result.summary
+    return (
+        summary["head_acceleration_resultant_peak"].value,
+        summary["head_acceleration_resultant_peak_time"].value,
+    )
 
 
-def test_peak_inside_the_shortened_run(peaks):
-    # the peak must be an interior maximum of the 0.4 s window, not its end; a 1 s run
-    # finds it at ~0.116 s too (well before 0.4 s)
-    for step, (_, when) in peaks.items():
-        assert 0.08 < when < 0.2, (step, when)
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("scenario", SHIPPED)
+def test_shipped_step_within_one_percent_of_half_step(crash, scenario, mode):
+    step_ms = 1e3 * load_scenario(SCENARIOS / f"{scenario}.yaml")["solver.step"]
+    peak, when = _peak(crash, scenario, mode, step_ms)
+    half, half_when = _peak(crash, scenario, mode, step_ms / 2)
+    # an interior maximum of the shortened run, not its end
+    assert 0.05 < when < 0.25 and 0.05 < half_when < 0.25, (when, half_when)
+    assert abs(peak - half) < TOLERANCE * abs(half), (scenario, mode, step_ms, peak, half)
 
 
-def test_peak_converges_as_step_halves(peaks):
-    p4, p2, p1 = (peaks[s][0] for s in STEPS_MS)
-    # either the successive differences shrink, or both are already below 1 % (the
-    # step-size calibration criterion in base.yaml)
-    shrinking = abs(p2 - p1) < abs(p4 - p2)
-    both_small = abs(p2 - p1) < 0.01 * p1 and abs(p4 - p2) < 0.01 * p1
-    assert shrinking or both_small, (p4, p2, p1)
-
-
-def test_default_step_within_one_percent_of_1ms(peaks):
-    # base.yaml's solver.step (2 ms) claims: peak within 1 % of the 1 ms run
-    p2, p1 = peaks[2][0], peaks[1][0]
-    assert abs(p2 - p1) < 0.01 * abs(p1), (p2, p1)
-
-
-def test_default_step_is_2ms():
-    # the 2 ms run above stands for the shipped default
-    assert load_scenario(SCENARIOS / "rear_33kmh.yaml")["solver.step"] == pytest.approx(0.002)
+@pytest.mark.parametrize("active", sorted(TWINS))
+def test_active_twins_differ_from_their_passive_file_only_in_the_mode(active):
+    a = load_scenario(SCENARIOS / f"{active}.yaml")
+    p = load_scenario(SCENARIOS / f"{TWINS[active]}.yaml", ["headrest.mode=active"])
+    differ = [k for k in a.parameters if str(a[k]) != str(p[k])]
+    assert differ == [], differ
