@@ -1,0 +1,243 @@
+"""Issue 13 speed benchmark: crashlab against a plain Exudyn script, measured in the same run.
+
+Ratios, not absolute times, are the figures (the machine is shared): the peer is
+``benchmarks/plain_exudyn_rear_33kmh.py`` (the same rear 33 km/h model written the obvious
+way in plain Exudyn), run as a subprocess, interleaved with crashlab's runs so that both see
+the same load. Every line carries the 1-minute load average when it was measured.
+
+    python benchmarks/bench_speed.py [--repeat 5] [--skip-validate]
+
+Sections: (1) peer solve and crashlab's ``crashlab run`` / solve / phases, as ratios to the
+peer's solve; (2) ``crashlab validate`` on rear_33kmh per test, at the old 0.1 ms step and at
+the scenario's own step, with the ISO/TS 18571 rating and WAPE of both (the "measured" test is
+synthetic: a 0.1 ms run with a stiffer neck and seat back, written in lab units). Writes only
+into a temporary folder.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+PLAIN = ROOT / "benchmarks" / "plain_exudyn_rear_33kmh.py"
+SCENARIO = ROOT / "scenarios" / "rear_33kmh.yaml"
+BIN = Path(sys.executable).parent
+# the synthetic "measured" test: the same crash with a 30% stiffer neck and 20% softer seat back
+TEST_PERTURBATION = [
+    "occupant.neck_stiffness=1.95 N*m/deg",
+    "interior.backrest_stiffness=160 N*m/deg",
+]
+G = 9.80665  # [m/s^2]
+
+
+def load() -> str:
+    return f"load {os.getloadavg()[0]:.2f}"
+
+
+def plain(newton: str = "modified") -> dict:
+    out = subprocess.run(
+        [sys.executable, str(PLAIN), "--newton", newton],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def crashlab_run(out: Path, *overrides: str) -> tuple[float, dict]:
+    """Wall time [s] of ``crashlab run`` as a subprocess, and its run.json."""
+    sets = [a for o in overrides for a in ("--set", o)]
+    start = time.perf_counter()
+    subprocess.run(
+        [str(BIN / "crashlab"), "run", str(SCENARIO), "--out", str(out), *sets],
+        capture_output=True,
+        check=True,
+    )
+    wall = time.perf_counter() - start
+    return wall, json.loads((out / "rear_33kmh" / "run.json").read_text())
+
+
+def import_time() -> float:
+    """Seconds to ``import crashlab.pipeline`` in a fresh interpreter, minus a bare start."""
+
+    def once(code: str) -> float:
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", code], check=True)
+        return time.perf_counter() - start
+
+    return once("import crashlab.pipeline") - once("pass")
+
+
+def med(values: list[float]) -> float:
+    return statistics.median(values)
+
+
+def section_speed(repeat: int, tmp: Path) -> None:
+    print("=" * 90)
+    print("1. SPEED  rear_33kmh (peer: plain Exudyn, modified Newton, same model and step)")
+    print("=" * 90)
+    rows: dict[str, list[float]] = {"peer solve": [], "peer settle": []}
+    for key in ("run wall", "solve", "settle", "load", "build", "signals", "export", "import"):
+        rows[key] = []
+    loads = []
+    peer_peak = crash_peak = float("nan")
+    stats: dict = {}
+    for k in range(repeat):
+        p = plain()
+        rows["peer solve"].append(p["solve"])
+        rows["peer settle"].append(p["settle"])
+        peer_peak = p["head_peak"]
+        wall, info = crashlab_run(tmp / f"run{k}")
+        rows["run wall"].append(wall)
+        for key in ("solve", "settle", "load", "build", "signals", "export"):
+            rows[key].append(info["wall_times"][key])
+        stats = info["solver_stats"]
+        rows["import"].append(import_time())
+        loads.append(os.getloadavg()[0])
+        print(
+            f"  repeat {k + 1}: peer solve {p['solve']:.3f} s, crashlab run {wall:.3f} s, "
+            f"solve {info['wall_times']['solve']:.3f} s  ({load()})",
+            flush=True,
+        )
+    crash_peak = _summary_peak(tmp / "run0" / "rear_33kmh")
+    peer = med(rows["peer solve"])
+    print(
+        f"\nmedians of {repeat}, load average during the section {min(loads):.2f}-{max(loads):.2f}"
+    )
+    print(f"{'figure':34s} {'seconds':>9s} {'/ peer solve':>13s}")
+    for key, label in (
+        ("peer solve", "peer: plain Exudyn solve"),
+        ("run wall", "crashlab run (whole, subprocess)"),
+        ("solve", "crashlab solve (SolveDynamic)"),
+        ("settle", "crashlab settle"),
+        ("import", "import crashlab.pipeline"),
+        ("load", "load scenario"),
+        ("build", "build model"),
+        ("signals", "signals and criteria"),
+        ("export", "export (xlsx, csv, ISO-MME, plots)"),
+    ):
+        print(f"{label:34s} {med(rows[key]):9.3f} {med(rows[key]) / peer:13.2f}")
+    print(
+        f"\nhead peak: crashlab {crash_peak:.2f} m/s^2, peer {peer_peak:.2f} m/s^2 "
+        f"({100 * (crash_peak / peer_peak - 1):+.2f}%)"
+    )
+    print(
+        "crashlab solver counters: "
+        + ", ".join(
+            f"{k} {stats[k]}" for k in stats if k.startswith(("newton", "current", "contact"))
+        )
+    )
+
+
+def _summary_peak(folder: Path) -> float:
+    import openpyxl
+
+    book = openpyxl.load_workbook(folder / "results.xlsx", read_only=True)
+    for row in book["summary"].iter_rows(values_only=True):
+        if row and row[0] == "head_acceleration_resultant_peak":
+            return float(row[1])
+    return float("nan")
+
+
+def write_test(folder: Path, run, overrides: list[str]) -> Path:
+    """A test folder holding ``run``'s head x acceleration [g] and car velocity [km/h] at
+    10 kHz, test time zero at first vehicle contact (crashlab.measured format)."""
+    th = run.time_histories
+    contact = run.events["first_contact_time"]
+    t_sim = th["time"].to_numpy()
+    t = np.arange(int(np.ceil(-contact * 1e4)), int(np.floor((t_sim[-1] - contact) * 1e4)) + 1)
+    t = t / 1e4
+    columns = {"Time": t * 1e3}
+    channels = (
+        ("Head AX", "head_acceleration_x", "g", G),
+        ("Car V", "vehicle_1_velocity_x", "km/h", 1 / 3.6),
+    )
+    for name, quantity, _, si in channels:
+        columns[name] = np.interp(t + contact, t_sim, th[quantity].to_numpy()) / si
+    folder.mkdir(parents=True)
+    rows = np.column_stack(list(columns.values()))
+    text = ",".join(columns) + "\n" + "\n".join(",".join(f"{v:.10g}" for v in r) for r in rows)
+    (folder / "curves.csv").write_text(text + "\n")
+    meta = {
+        "name": folder.name,
+        "source": "synthetic (bench_speed.py): crashlab at 0.1 ms, neck and seat back changed",
+        "scenario": str(SCENARIO),
+        "time_zero": {"mode": "first_contact"},
+        "overrides": overrides,
+        "channel_defaults": {"file": "curves.csv", "time_column": "Time", "time_unit": "ms"},
+        "channels": {q: {"column": n, "unit": u} for n, q, u, _ in channels},
+    }
+    (folder / "test.yaml").write_text(yaml.safe_dump(meta, sort_keys=False))
+    return folder
+
+
+def section_validate(tmp: Path, repeat: int) -> None:
+    import crashlab
+    from crashlab.validation import validate
+
+    print()
+    print("=" * 90)
+    print("2. VALIDATE  rear_33kmh against a synthetic 10 kHz test (per test, in-process)")
+    print("=" * 90)
+    print(f"{'test':8s} {'solver step':20s} {'seconds':>8s} {'ISO':>7s} {'WAPE %':>7s}  channel")
+    for mode in ("passive", "active"):
+        overrides = [f"headrest.mode={mode}"]
+        sc = crashlab.load_scenario(
+            SCENARIO,
+            ["solver.step=0.1 ms", "output.sample_rate=10000 Hz", *overrides, *TEST_PERTURBATION],
+        )
+        data = write_test(tmp / f"test_rear_33kmh_{mode}", crashlab.simulate(sc), overrides)
+        reference: dict[str, tuple[float, float]] = {}
+        for label, step in (("0.1 ms (before)", 1e-4), ("scenario's own", None)):
+            times, report = [], None
+            for _ in range(repeat if step is None else 1):
+                start = time.perf_counter()
+                report = validate(None, data, solver_step=step, write=False)
+                times.append(time.perf_counter() - start)
+            assert report is not None
+            for c in report.channels:
+                iso, wape = c.iso["overall"], c.metrics["wape"]
+                diff = ""
+                if step == 1e-4:
+                    reference[c.quantity] = (iso, wape)
+                else:
+                    r_iso, r_wape = reference[c.quantity]
+                    diff = f" dISO {iso - r_iso:+.4f}, dWAPE {wape - r_wape:+.3f} points"
+                print(
+                    f"{mode:8s} {label:20s} {med(times):8.2f} {iso:7.4f} {wape:7.3f}  "
+                    f"{c.quantity}{diff} ({load()})",
+                    flush=True,
+                )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--skip-validate", action="store_true")
+    args = parser.parse_args()
+    tmp = Path(tempfile.mkdtemp(prefix="crashlab-bench-speed-"))
+    start = time.perf_counter()
+    print(f"bench_speed.py, {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}, {load()}")
+    try:
+        section_speed(args.repeat, tmp)
+        if not args.skip_validate:
+            section_validate(tmp, max(1, args.repeat // 2))
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    print(f"\nbenchmark wall time {time.perf_counter() - start:.1f} s; at the end {load()}")
+
+
+if __name__ == "__main__":
+    main()
