@@ -56,14 +56,19 @@ def plain(newton: str = "modified") -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def crashlab_run(out: Path, *overrides: str) -> tuple[float, dict]:
-    """Wall time [s] of ``crashlab run`` as a subprocess, and its run.json."""
-    sets = [a for o in overrides for a in ("--set", o)]
+def crashlab_run(out: Path, source: Path | None = None) -> tuple[float, dict]:
+    """Wall time [s] of ``crashlab run`` as a subprocess, and its run.json; ``source``: a
+    folder holding another ``crashlab`` package to run instead (the code before a change)."""
+    env = dict(os.environ)
+    if source is not None:
+        env["PYTHONPATH"] = str(source)
     start = time.perf_counter()
     subprocess.run(
-        [str(BIN / "crashlab"), "run", str(SCENARIO), "--out", str(out), *sets],
+        [sys.executable, "-m", "crashlab", "run", str(SCENARIO), "--out", str(out)],
         capture_output=True,
         check=True,
+        env=env,
+        cwd=out.parent,  # not the repository: its crashlab would shadow ``source``
     )
     wall = time.perf_counter() - start
     return wall, json.loads((out / "rear_33kmh" / "run.json").read_text())
@@ -84,13 +89,14 @@ def med(values: list[float]) -> float:
     return statistics.median(values)
 
 
-def section_speed(repeat: int, tmp: Path) -> None:
+def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
     print("=" * 90)
     print("1. SPEED  rear_33kmh (peer: plain Exudyn, modified Newton, same model and step)")
     print("=" * 90)
     rows: dict[str, list[float]] = {"peer solve": [], "peer settle": []}
     for key in ("run wall", "solve", "settle", "load", "build", "signals", "export", "import"):
         rows[key] = []
+        rows[f"{key} before"] = []
     loads = []
     peer_peak = crash_peak = float("nan")
     stats: dict = {}
@@ -105,6 +111,16 @@ def section_speed(repeat: int, tmp: Path) -> None:
             rows[key].append(info["wall_times"][key])
         stats = info["solver_stats"]
         rows["import"].append(import_time())
+        if before is not None:
+            wall_b, info_b = crashlab_run(tmp / f"before{k}", before)
+            rows["run wall before"].append(wall_b)
+            for key in ("solve", "settle", "load", "build", "signals", "export"):
+                rows[f"{key} before"].append(info_b["wall_times"][key])
+            print(
+                f"  repeat {k + 1}: before: run {wall_b:.3f} s, solve "
+                f"{info_b['wall_times']['solve']:.3f} s ({load()})",
+                flush=True,
+            )
         loads.append(os.getloadavg()[0])
         print(
             f"  repeat {k + 1}: peer solve {p['solve']:.3f} s, crashlab run {wall:.3f} s, "
@@ -116,7 +132,7 @@ def section_speed(repeat: int, tmp: Path) -> None:
     print(
         f"\nmedians of {repeat}, load average during the section {min(loads):.2f}-{max(loads):.2f}"
     )
-    print(f"{'figure':34s} {'seconds':>9s} {'/ peer solve':>13s}")
+    print(f"{'figure':34s} {'seconds':>9s} {'/ peer solve':>13s} {'before':>9s} {'/ peer':>7s}")
     for key, label in (
         ("peer solve", "peer: plain Exudyn solve"),
         ("run wall", "crashlab run (whole, subprocess)"),
@@ -128,7 +144,11 @@ def section_speed(repeat: int, tmp: Path) -> None:
         ("signals", "signals and criteria"),
         ("export", "export (xlsx, csv, ISO-MME, plots)"),
     ):
-        print(f"{label:34s} {med(rows[key]):9.3f} {med(rows[key]) / peer:13.2f}")
+        line = f"{label:34s} {med(rows[key]):9.3f} {med(rows[key]) / peer:13.2f}"
+        if rows.get(f"{key} before"):
+            old = med(rows[f"{key} before"])
+            line += f" {old:9.3f} {old / peer:7.2f}"
+        print(line)
     print(
         f"\nhead peak: crashlab {crash_peak:.2f} m/s^2, peer {peer_peak:.2f} m/s^2 "
         f"({100 * (crash_peak / peer_peak - 1):+.2f}%)"
@@ -226,12 +246,18 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--skip-validate", action="store_true")
+    parser.add_argument(
+        "--before",
+        type=Path,
+        help="folder with the crashlab package before a change (e.g. from git archive), "
+        "run interleaved for the before column",
+    )
     args = parser.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="crashlab-bench-speed-"))
     start = time.perf_counter()
     print(f"bench_speed.py, {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}, {load()}")
     try:
-        section_speed(args.repeat, tmp)
+        section_speed(args.repeat, tmp, args.before)
         if not args.skip_validate:
             section_validate(tmp, max(1, args.repeat // 2))
     finally:
