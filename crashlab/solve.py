@@ -30,16 +30,22 @@ IMPLICIT = ("generalized_alpha", "trapezoidal")
 
 # Event-aware stepping (implicit solvers, active headrest): near a threshold crossing of the
 # trigger signal, while the trigger waits out its minimum duration and around the actuator's
-# force onset, the step is solver.step / EVENT_REFINEMENT; elsewhere solver.step. Without it
+# force onset and while the headrest's guide runs into an end stop, the step is solver.step /
+# EVENT_REFINEMENT; elsewhere solver.step. Without it
 # the trigger and the onset were quantised to the 2 ms step: the rear 33 km/h active head peak
 # was 127.5 m/s^2 at 2 ms against 120.9 at 0.25 ms (issue 13; tests/integration/
 # test_convergence.py holds every shipped scenario within 1% of its half-step run).
 EVENT_REFINEMENT = 8
-# coarse steps of look-ahead: Exudyn applies a step size set in the pre-step function from the
-# step after the current one, so an event must be seen coming this many steps early
+# coarse steps of look-ahead: a step size set in the post-step function applies from the next
+# step on, so an event must be seen coming; a threshold crossing that comes unseen inside a
+# coarse step makes Exudyn repeat that step with a fine one (post-Newton function)
 EVENT_LOOKAHEAD = 3
 # coarse steps of fine stepping kept after the last event (the actuator's transient)
 EVENT_TAIL = 4
+# the headrest guide counts as near its end stop within this distance plus its travel over
+# the look-ahead [m], unless it moves slower than GUIDE_REST_SPEED [m/s]
+GUIDE_MARGIN = 2e-3
+GUIDE_REST_SPEED = 0.02
 
 # Contact gating: a one-sided contact whose gap stays open over the next step exerts exactly
 # zero force (Eq. 14, s(d) = 0 for d <= 0), so it is switched off (activeConnector) and costs
@@ -48,11 +54,6 @@ EVENT_TAIL = 4
 # its gap can close: the next check comes after half the time the gap needs to shrink to
 # GATE_MARGIN at its measured closing speed plus GATE_SPEED, accelerating at GATE_ACCELERATION
 # (about 200 g: ten times the vehicles' and the head's peaks in the shipped scenarios).
-# the headrest guide counts as near its end stop within this distance plus its travel over
-# the look-ahead [m], unless it moves slower than GUIDE_REST_SPEED [m/s]
-GUIDE_MARGIN = 2e-3
-GUIDE_REST_SPEED = 0.02
-
 GATE_MARGIN = 2e-3  # [m]
 GATE_SPEED = 1.0  # [m/s]
 GATE_ACCELERATION = 2000.0  # [m/s^2]
