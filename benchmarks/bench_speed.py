@@ -246,6 +246,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--skip-validate", action="store_true")
+    parser.add_argument("--skip-speed", action="store_true")
     parser.add_argument(
         "--before",
         type=Path,
@@ -257,7 +258,8 @@ def main() -> None:
     start = time.perf_counter()
     print(f"bench_speed.py, {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}, {load()}")
     try:
-        section_speed(args.repeat, tmp, args.before)
+        if not args.skip_speed:
+            section_speed(args.repeat, tmp, args.before)
         if not args.skip_validate:
             section_validate(tmp, max(1, args.repeat // 2))
     finally:

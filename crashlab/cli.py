@@ -374,8 +374,7 @@ def validate(
         bool,
         typer.Option(
             "--scenario-step",
-            help="Keep the scenario's solver step (faster; outputs interpolated) instead of "
-            "0.1 ms.",
+            help="Keep the scenario's solver step (now the default; kept for scripts).",
         ),
     ] = False,
 ) -> None:

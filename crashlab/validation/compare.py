@@ -34,11 +34,14 @@ if TYPE_CHECKING:  # pragma: no cover
     from crashlab.measured import MeasuredTest
     from crashlab.result import RunResult
 
-# Solver step of a validation run [s]. A 1 s run takes about 6 s (rear) to 8 s (frontal) at
-# 0.1 ms on one core (measured for this module), against 0.4 s / 1.6 s at the scenarios' own
-# 2 ms / 0.5 ms: affordable, and then the 10 kHz curves are the solution itself rather than
-# straight lines between solver steps. None keeps the scenario's step (outputs interpolated).
-VALIDATION_STEP = 1e-4
+# Solver step of a validation run [s]; None keeps the scenario's own (converged: within 1% of
+# its half step in both headrest modes, tests/integration/test_convergence.py), the 10 kHz
+# curves then being linear interpolation between solver steps. Measured on rear_33kmh (2 ms)
+# against a synthetic 10 kHz test (benchmarks/bench_speed.py): ISO/TS 18571 ratings within
+# 0.002 and WAPE within 0.03 points of the 0.1 ms run, in a fifth to a tenth of the time; with
+# headrest.mode=active the ratings are within 0.002 but the head WAPE 0.24 points off (issue
+# 13). A float forces that step (as --set solver.step=... does).
+VALIDATION_STEP: float | None = None
 DEFAULT_SEARCH_WINDOW = 0.010  # [s], +-10 ms when a test asks for a search without a window
 DEFAULT_MAPE_MIN_FRACTION = 0.05
 DEFAULT_OUT = Path("results") / "validation"
