@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -62,7 +63,7 @@ def crashlab_run(out: Path, source: Path | None = None) -> tuple[float, dict]:
     env = dict(os.environ)
     if source is not None:
         env["PYTHONPATH"] = str(source)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), children_cpu()
     subprocess.run(
         [sys.executable, "-m", "crashlab", "run", str(SCENARIO), "--out", str(out)],
         capture_output=True,
@@ -71,7 +72,45 @@ def crashlab_run(out: Path, source: Path | None = None) -> tuple[float, dict]:
         cwd=out.parent,  # not the repository: its crashlab would shadow ``source``
     )
     wall = time.perf_counter() - start
-    return wall, json.loads((out / "rear_33kmh" / "run.json").read_text())
+    info = json.loads((out / "rear_33kmh" / "run.json").read_text())
+    info["cpu"] = children_cpu() - cpu  # the run and its plot worker [s]
+    return wall, info
+
+
+CHILD_SOLVE = """
+import json, sys, time
+from crashlab.model.build import build_model
+from crashlab.scenario import load_scenario
+from crashlab.solve import solve
+sc = load_scenario(sys.argv[1])
+model = build_model(sc)
+cpu, wall = time.process_time(), time.perf_counter()
+raw = solve(model)
+cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+print(json.dumps({"cpu": cpu, "wall": wall, "impact_wall": raw.wall_times["solve"]}))
+"""
+
+
+def crashlab_solve_cpu(source: Path | None, cwd: Path) -> dict:
+    """CPU [s] of ``solve()`` (settle and impact) in a fresh interpreter: CPU time, unlike
+    wall time, hardly depends on how many other jobs share the cores."""
+    env = dict(os.environ)
+    if source is not None:
+        env["PYTHONPATH"] = str(source)
+    out = subprocess.run(
+        [sys.executable, "-c", CHILD_SOLVE, str(SCENARIO)],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=env,
+        cwd=cwd,
+    )
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def import_time() -> float:
@@ -93,8 +132,19 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
     print("=" * 90)
     print("1. SPEED  rear_33kmh (peer: plain Exudyn, modified Newton, same model and step)")
     print("=" * 90)
-    rows: dict[str, list[float]] = {"peer solve": [], "peer settle": []}
-    for key in ("run wall", "solve", "settle", "load", "build", "signals", "export", "import"):
+    rows: dict[str, list[float]] = {"peer solve": [], "peer settle": [], "peer cpu": []}
+    for key in (
+        "run wall",
+        "run cpu",
+        "solve cpu",
+        "solve",
+        "settle",
+        "load",
+        "build",
+        "signals",
+        "export",
+        "import",
+    ):
         rows[key] = []
         rows[f"{key} before"] = []
     loads = []
@@ -104,9 +154,12 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
         p = plain()
         rows["peer solve"].append(p["solve"])
         rows["peer settle"].append(p["settle"])
+        rows["peer cpu"].append(p["solve_cpu"])
         peer_peak = p["head_peak"]
         wall, info = crashlab_run(tmp / f"run{k}")
         rows["run wall"].append(wall)
+        rows["run cpu"].append(info["cpu"])
+        rows["solve cpu"].append(crashlab_solve_cpu(None, tmp)["cpu"])
         for key in ("solve", "settle", "load", "build", "signals", "export"):
             rows[key].append(info["wall_times"][key])
         stats = info["solver_stats"]
@@ -114,6 +167,8 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
         if before is not None:
             wall_b, info_b = crashlab_run(tmp / f"before{k}", before)
             rows["run wall before"].append(wall_b)
+            rows["run cpu before"].append(info_b["cpu"])
+            rows["solve cpu before"].append(crashlab_solve_cpu(before, tmp)["cpu"])
             for key in ("solve", "settle", "load", "build", "signals", "export"):
                 rows[f"{key} before"].append(info_b["wall_times"][key])
             print(
@@ -132,7 +187,19 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
     print(
         f"\nmedians of {repeat}, load average during the section {min(loads):.2f}-{max(loads):.2f}"
     )
+    print("wall times are divided by the peer's solve wall time, CPU times by its CPU time")
     print(f"{'figure':34s} {'seconds':>9s} {'/ peer solve':>13s} {'before':>9s} {'/ peer':>7s}")
+    peer_cpu = med(rows["peer cpu"])
+    for key, label in (
+        ("peer cpu", "CPU peer: plain Exudyn solve"),
+        ("solve cpu", "CPU crashlab settle + solve"),
+        ("run cpu", "CPU crashlab run (whole)"),
+    ):
+        line = f"{label:34s} {med(rows[key]):9.3f} {med(rows[key]) / peer_cpu:13.2f}"
+        if rows.get(f"{key} before"):
+            old = med(rows[f"{key} before"])
+            line += f" {old:9.3f} {old / peer_cpu:7.2f}"
+        print(line)
     for key, label in (
         ("peer solve", "peer: plain Exudyn solve"),
         ("run wall", "crashlab run (whole, subprocess)"),

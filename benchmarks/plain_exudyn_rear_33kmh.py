@@ -553,6 +553,7 @@ def main() -> None:
         start += n
     mbs.Assemble()
     t2 = time.perf_counter()
+    cpu = time.process_time()
 
     settings = exu.SimulationSettings()
     quiet(settings)
@@ -563,6 +564,7 @@ def main() -> None:
     settings.solution.sensors.writePeriod = args.step * 0.999
     mbs.SolveDynamic(settings, solverType=exu.DynamicSolverType.GeneralizedAlpha)
     t3 = time.perf_counter()
+    cpu = time.process_time() - cpu
 
     data = np.array(mbs.GetSensorStoredData(head))
     magnitude = np.hypot(data[:, 1], data[:, 2])
@@ -579,6 +581,7 @@ def main() -> None:
                 "build": t1 - t0,
                 "settle": t2 - t1,
                 "solve": t3 - t2,
+                "solve_cpu": cpu,
                 "steps": int(it.currentStepIndex),
                 "newton": int(it.newtonStepsCount),
                 "jacobians": int(it.newtonJacobiCount),
