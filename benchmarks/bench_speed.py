@@ -278,7 +278,10 @@ def section_validate(tmp: Path, repeat: int) -> None:
     print("=" * 90)
     print("2. VALIDATE  rear_33kmh against a synthetic 10 kHz test (per test, in-process)")
     print("=" * 90)
-    print(f"{'test':8s} {'solver step':20s} {'seconds':>8s} {'ISO':>7s} {'WAPE %':>7s}  channel")
+    print(
+        f"{'test':8s} {'solver step':20s} {'wall s':>8s} {'CPU s':>7s} {'ISO':>7s} "
+        f"{'WAPE %':>7s}  channel"
+    )
     for mode in ("passive", "active"):
         overrides = [f"headrest.mode={mode}"]
         sc = crashlab.load_scenario(
@@ -288,11 +291,12 @@ def section_validate(tmp: Path, repeat: int) -> None:
         data = write_test(tmp / f"test_rear_33kmh_{mode}", crashlab.simulate(sc), overrides)
         reference: dict[str, tuple[float, float]] = {}
         for label, step in (("0.1 ms (before)", 1e-4), ("scenario's own", None)):
-            times, report = [], None
+            times, cpus, report = [], [], None
             for _ in range(repeat if step is None else 1):
-                start = time.perf_counter()
+                start, cpu = time.perf_counter(), time.process_time()
                 report = validate(None, data, solver_step=step, write=False)
                 times.append(time.perf_counter() - start)
+                cpus.append(time.process_time() - cpu)
             assert report is not None
             for c in report.channels:
                 iso, wape = c.iso["overall"], c.metrics["wape"]
@@ -303,7 +307,8 @@ def section_validate(tmp: Path, repeat: int) -> None:
                     r_iso, r_wape = reference[c.quantity]
                     diff = f" dISO {iso - r_iso:+.4f}, dWAPE {wape - r_wape:+.3f} points"
                 print(
-                    f"{mode:8s} {label:20s} {med(times):8.2f} {iso:7.4f} {wape:7.3f}  "
+                    f"{mode:8s} {label:20s} {med(times):8.2f} {med(cpus):7.2f} {iso:7.4f} "
+                    f"{wape:7.3f}  "
                     f"{c.quantity}{diff} ({load()})",
                     flush=True,
                 )
