@@ -45,7 +45,7 @@ EVENT_TAIL = 4
 # the headrest guide counts as near its end stop within this distance plus its travel over
 # the look-ahead [m], unless it moves slower than GUIDE_REST_SPEED [m/s]
 GUIDE_MARGIN = 2e-3
-GUIDE_REST_SPEED = 0.02
+GUIDE_REST_SPEED = 0.1
 
 # Contact gating: a one-sided contact whose gap stays open over the next step exerts exactly
 # zero force (Eq. 14, s(d) = 0 for d <= 0), so it is switched off (activeConnector) and costs
