@@ -39,7 +39,7 @@ if TYPE_CHECKING:  # pragma: no cover
 # curves then being linear interpolation between solver steps. Measured on rear_33kmh (2 ms)
 # against a synthetic 10 kHz test (benchmarks/bench_speed.py): ISO/TS 18571 ratings within
 # 0.002 and WAPE within 0.03 points of the 0.1 ms run, in a fifth to a tenth of the time; with
-# headrest.mode=active the ratings are within 0.002 but the head WAPE 0.24 points off (issue
+# headrest.mode=active the ratings are within 0.002 but the head WAPE 0.32 points off (issue
 # 13). A float forces that step (as --set solver.step=... does).
 VALIDATION_STEP: float | None = None
 DEFAULT_SEARCH_WINDOW = 0.010  # [s], +-10 ms when a test asks for a search without a window
