@@ -47,8 +47,10 @@ def test_shipped_scenarios_by_name_from_anywhere(invoke, tmp_path: Path) -> None
     ran = invoke("run", "rear_33kmh", "--set", SHORT, "--set", "output.plots=false", "--json")
     assert ran.exit_code == 0, ran.output
     out = json.loads(ran.stdout)
-    assert Path(out["folder"]) == Path("results") / "rear_33kmh"
-    assert (tmp_path / "results" / "rear_33kmh" / "run.json").is_file()
+    # a run with --set gets a folder of its own next to the baseline's (issue 10)
+    folder = Path(out["folder"])
+    assert folder.parent == Path("results") and folder.name.startswith("rear_33kmh+")
+    assert (tmp_path / folder / "run.json").is_file()
     assert out["summary"]["vehicle_1_delta_v"]["unit"] == "km/h"
 
 
@@ -182,4 +184,5 @@ def test_corrupted_store_with_resume_is_one_error(invoke, tmp_path: Path) -> Non
     store.write_bytes(bytes(data))
     again = invoke("sweep", path, "--scheduler", "serial", "--no-plots", "--out", "o", "--resume")
     line = one_error(again)
-    assert "study.sqlite" in line and "cannot be read" in line
+    # the store's own open check (issue 10a) or the resume read: either names the store
+    assert "study.sqlite" in line and ("cannot be read" in line or "cannot open" in line)
