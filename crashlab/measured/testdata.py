@@ -92,6 +92,7 @@ SI_UNITS = ("m/s^2", "m/s", "N", "N*m", "m", "s", "deg")
 # Spellings seen in lab files that pint reads differently or not at all
 _EXAMPLE_UNITS = {
     "m/s^2": "g, m/s^2",
+    "rad/s^2": "rad/s^2, deg/s^2",
     "m/s": "km/h, m/s",
     "N": "kN, N",
     "N*m": "Nm, N*m",
@@ -160,6 +161,8 @@ def expected_unit(quantity: str) -> str | None:
         return "s"
     if q.endswith("_deg"):
         return "deg"
+    if "angular_acceleration" in q:
+        return "rad/s^2"
     if "acceleration" in q:
         return "m/s^2"
     if "velocity" in q or "delta_v" in q or q.endswith("_speed"):

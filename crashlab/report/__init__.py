@@ -14,13 +14,14 @@ from __future__ import annotations
 
 import json
 import re
+from html import escape
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from crashlab.export.atomic import atomic_directory, atomic_write_text
 from crashlab.export.tables import RUN_FILE, jsonable, run_info, versions
-from crashlab.report.html import index_html, report_html
-from crashlab.report.plots import overlay_png, write_png
+from crashlab.report.html import corridor_html, index_html, report_html
+from crashlab.report.plots import corridor_png, overlay_png, write_png
 from crashlab.report.xlsx import write_report_xlsx, write_summary_xlsx
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -101,6 +102,32 @@ def write_report(report: ValidationReport, out: str | Path) -> dict[str, Path]:
     return {role: out / path.name for role, path in written.items()}
 
 
+CORRIDOR_SUMMARY = "corridor_summary.csv"
+CORRIDOR_SUBJECTS = "corridor_per_test.csv"
+
+
+def write_corridors(batch: BatchReport, folder: Path, used: set[str]) -> dict[str, str]:
+    """Each corridor of the batch as ``corridor_<name>/``: ``index.html``, overlays with the
+    band, ``corridor_summary.csv`` (one row per channel) and ``corridor_per_test.csv``.
+    Returns corridor name -> relative link."""
+    links = {}
+    for report in getattr(batch, "corridors", []):
+        name = "corridor_" + safe_name(report.name)
+        while name in used:
+            name += "_"
+        used.add(name)
+        sub = folder / name
+        sub.mkdir(parents=True, exist_ok=True)
+        images = {c.quantity: corridor_png(c) for c in report.channels}
+        for quantity, png in images.items():
+            write_png(png, sub / overlay_file(quantity))
+        atomic_write_text(sub / CORRIDOR_SUMMARY, report.summary_frame().to_csv(index=False))
+        atomic_write_text(sub / CORRIDOR_SUBJECTS, report.subjects_frame().to_csv(index=False))
+        atomic_write_text(sub / INDEX_FILE, corridor_html(report, images))
+        links[report.name] = f"{name}/{INDEX_FILE}"
+    return links
+
+
 def write_batch(batch: BatchReport, out: str | Path) -> dict[str, Path]:
     """The batch folder ``out``: a subfolder per validated test, ``index.html`` linking them
     (relative links), ``summary.xlsx``, ``batch.json``; swapped in whole."""
@@ -117,7 +144,15 @@ def write_batch(batch: BatchReport, out: str | Path) -> dict[str, Path]:
             write_report_files(entry.report, tmp / name)
             entry.link = f"{name}/{HTML_FILE}"
         links = {str(e.folder): e.link for e in batch.entries if e.link}
-        atomic_write_text(tmp / INDEX_FILE, index_html(batch, links))
+        corridor_links = write_corridors(batch, tmp, used)
+        index = index_html(batch, links)
+        if corridor_links:
+            items = "".join(
+                f'<li><a href="{escape(link)}">{escape(name)}</a></li>'
+                for name, link in corridor_links.items()
+            )
+            index = index.replace("</body>", f"<h2>Corridors</h2><ul>{items}</ul></body>", 1)
+        atomic_write_text(tmp / INDEX_FILE, index)
         write_summary_xlsx(batch, tmp / SUMMARY_FILE)
         info = jsonable(
             {

@@ -18,6 +18,7 @@ import crashlab
 if TYPE_CHECKING:  # pragma: no cover
     from crashlab.validation.batch import BatchReport
     from crashlab.validation.compare import ValidationReport
+    from crashlab.validation.corridor import CorridorReport
 
 STYLE = """
 body{font-family:system-ui,-apple-system,Segoe UI,Helvetica,Arial,sans-serif;margin:2em;
@@ -196,3 +197,73 @@ def index_html(batch: BatchReport, links: Mapping[str, str]) -> str:
         )
     )
     return page("crashlab validation batch", body)
+
+
+def corridor_html(report: CorridorReport, images: Mapping[str, bytes]) -> str:
+    """One corridor folder's page: summary table, per-test ratings, overlays."""
+    summary = report.summary_frame()
+    header = [
+        "channel",
+        "unit",
+        "tests",
+        "ISO vs mean",
+        "grade",
+        "inside corridor [%]",
+        "peak (mean)",
+        "peak (sim)",
+        "peak error [%]",
+        "peak time error [ms]",
+        "ISO per test min / mean / max",
+    ]
+    rows = []
+    for _, r in summary.iterrows():
+        per_test = " / ".join(
+            fmt(r[k])
+            for k in (
+                "iso_overall_per_test_min",
+                "iso_overall_per_test_mean",
+                "iso_overall_per_test_max",
+            )
+        )
+        rows.append(
+            [
+                escape(r["channel"]),
+                escape(r["unit"]),
+                fmt(r["tests"]),
+                fmt(r["iso_overall_vs_mean"]),
+                fmt(r["iso_grade_vs_mean"]),
+                fmt(100 * r["inclusion_share"]),
+                fmt(r["peak_mean"]),
+                fmt(r["peak_simulation"]),
+                fmt(r["peak_error [%]"]),
+                fmt(1e3 * r["peak_time_error [s]"]),
+                per_test,
+            ]
+        )
+    subjects = report.subjects_frame()
+    tests = list(dict.fromkeys(subjects["test"])) if len(subjects) else []
+    grid = []
+    for c in report.channels:
+        cells = [escape(c.quantity)]
+        for t in tests:
+            r = c.subject_iso.get(t)
+            cells.append(f"{fmt(r['overall'])} ({fmt(r['grade'])})" if r else fmt(None))
+        grid.append(cells)
+    body = (
+        f"<h1>Corridor {escape(report.name)}</h1>"
+        f"<p>{escape(str(report.folder))}: {len(report.tests)} tests, corridor mean ± "
+        f"{report.sd_factor:g} sample SD (ddof 1) on a common grid; simulation = mean of the "
+        "tests' own simulations. Inclusion: share of the corridor's samples with the simulation "
+        "inside the band. Peaks: largest |value|.</p>"
+        + (
+            f"<p>Tests without a report (not in the corridor): {escape(', '.join(report.missing))}"
+            "</p>"
+            if report.missing
+            else ""
+        )
+        + table(header, rows)
+        + "<h2>ISO/TS 18571 overall (grade) per test</h2>"
+        + table(["channel", *[escape(t) for t in tests]], grid)
+        + "".join(f"<h2>{escape(q)}</h2>{image(png, q)}" for q, png in images.items())
+    )
+    return page(f"corridor {report.name}", body)

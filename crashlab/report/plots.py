@@ -20,6 +20,7 @@ from crashlab.export.atomic import atomic_write_bytes
 
 if TYPE_CHECKING:  # pragma: no cover
     from crashlab.validation.compare import ChannelComparison
+    from crashlab.validation.corridor import CorridorChannel
 
 DPI = 100
 INNER_CORRIDOR = 0.05  # ISO/TS 18571 a_0: inner corridor half-width / max |reference|
@@ -74,3 +75,41 @@ def overlay_png(channel: ChannelComparison, title: str = "", corridors: bool = T
 def write_png(data: bytes, path: str | os.PathLike[str]) -> Path:
     """PNG bytes written atomically."""
     return atomic_write_bytes(path, data)
+
+
+def corridor_figure(channel: CorridorChannel, title: str = "") -> Figure:
+    """A corridor channel: the mean +- k SD band, every test curve, the corridor mean and the
+    simulation (the mean of the tests' simulations), against test time [ms]."""
+    c = channel.corridor
+    fig = Figure(figsize=(7.0, 3.8), dpi=DPI)
+    FigureCanvasAgg(fig)
+    fig.subplots_adjust(left=0.12, right=0.97, bottom=0.14, top=0.9)
+    ax = fig.add_subplot()
+    t = c.time * 1e3
+    ax.fill_between(
+        t,
+        c.lower,
+        c.upper,
+        color="tab:blue",
+        alpha=0.2,
+        lw=0,
+        label=f"corridor: mean ± {c.sd_factor:g} SD",
+    )
+    for k, curve in enumerate(c.curves):
+        ax.plot(t, curve, color="tab:gray", lw=0.7, alpha=0.8, label="tests" if k == 0 else None)
+    ax.plot(t, c.mean, color="black", lw=1.4, ls="--", label="corridor mean")
+    ax.plot(t, channel.simulation, color="tab:red", lw=1.4, label="simulation")
+    ax.set_title(
+        title
+        or f"{channel.quantity}: inside the corridor {100 * channel.inclusion:.0f}% of the time",
+        fontsize="medium",
+    )
+    ax.set_xlabel("test time [ms]")
+    ax.set_ylabel(f"{channel.quantity} [{channel.unit}]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    return fig
+
+
+def corridor_png(channel: CorridorChannel, title: str = "") -> bytes:
+    return png_bytes(corridor_figure(channel, title))

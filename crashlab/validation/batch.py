@@ -21,6 +21,7 @@ from crashlab.validation.compare import (
     ValidationReport,
     validate,
 )
+from crashlab.validation.corridor import CorridorReport, corridor_reports
 
 DEFAULT_BATCH_OUT = DEFAULT_OUT / "batch"
 
@@ -52,6 +53,9 @@ class BatchReport:
     criterion: Criterion
     entries: list[BatchEntry]
     files: dict[str, Path] = field(default_factory=dict)
+    # corridor folders (crashlab.validation.corridor), and those that could not be built
+    corridors: list[CorridorReport] = field(default_factory=list)
+    corridor_errors: list[str] = field(default_factory=list)
 
     def counts(self) -> dict[str, int]:
         out = {"passed": 0, "failed": 0, "skipped": 0, "error": 0}
@@ -130,6 +134,7 @@ def validate_batch(
             entry.error_type = type(error).__name__
             entry.error = str(error)
     batch = BatchReport(Path(root), criterion, entries)
+    batch.corridors, batch.corridor_errors = corridor_reports(Path(root), entries)
     if write:
         from crashlab.report import write_batch
 

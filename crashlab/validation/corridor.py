@@ -1,0 +1,356 @@
+"""Corridors of repeated tests: mean +- k standard deviations on a common time grid.
+
+A folder of test folders that are repeats of one test (the seven NBDL volunteers, three runs
+of a sled test) holds a ``corridor.yaml``::
+
+    name: nbdl_15g          # optional, default: the folder name
+    method: mean_sd         # the only method: mean +- sd_factor * SD at every time sample
+    sd_factor: 1            # optional, default 1
+    channels: [head_acceleration_sled_x]   # optional, default: every channel of the tests
+
+``crashlab validate --batch`` validates every test on its own, then for every corridor folder
+builds, per channel, the corridor of the tests' curves (each as compared: aligned, filtered,
+on the 10 kHz grid of its report) and compares the simulation with it:
+
+* the *simulation curve* of the corridor is the mean of the tests' simulations (each test's own
+  run, e.g. driven by that volunteer's T1 motion); for true repeats of one test the runs are
+  identical and this is the run itself;
+* ISO/TS 18571 rating of the simulation curve against the corridor mean;
+* inclusion: the share of the corridor's time samples at which the simulation curve lies
+  inside [mean - k SD, mean + k SD];
+* peak (largest |value|) and peak-time errors against the corridor mean.
+
+The SD is the sample standard deviation (ddof = 1, the n - 1 estimate of the spread of the
+population the repeats come from). An arc-length corridor as ARCGen builds it (Hartlen &
+Cronin 2022) is not implemented: the time-based corridor is what the issue asks as the first
+option and needs no curve re-parametrisation.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from crashlab.metrics.iso18571 import rate as iso18571_rate
+from crashlab.validation.errors import ValidationError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from crashlab.validation.batch import BatchEntry
+
+CORRIDOR_FILE = "corridor.yaml"
+METHODS = ("mean_sd",)
+CORRIDOR_KEYS = {"name", "method", "sd_factor", "channels"}
+
+
+@dataclass
+class Corridor:
+    """Curves on one time grid [s] and their mean +- ``sd_factor`` SD band (same unit)."""
+
+    time: np.ndarray
+    curves: np.ndarray  # [n curves, samples]
+    names: list[str]
+    sd_factor: float = 1.0
+
+    @property
+    def mean(self) -> np.ndarray:
+        return self.curves.mean(axis=0)
+
+    @property
+    def sd(self) -> np.ndarray:
+        return self.curves.std(axis=0, ddof=1)
+
+    @property
+    def lower(self) -> np.ndarray:
+        return self.mean - self.sd_factor * self.sd
+
+    @property
+    def upper(self) -> np.ndarray:
+        return self.mean + self.sd_factor * self.sd
+
+
+def common_grid(times: Sequence[np.ndarray], rate: float | None = None) -> np.ndarray:
+    """Uniform grid [s] over the overlap of every ``times``, at ``rate`` [Hz] (default the finest
+    median sampling among them). Raises ValidationError if the curves do not overlap."""
+    start = max(float(t[0]) for t in times)
+    end = min(float(t[-1]) for t in times)
+    if rate is None:
+        rate = max(1.0 / float(np.median(np.diff(t))) for t in times)
+    if not end > start:
+        raise ValidationError("the curves of the corridor do not overlap in time")
+    # the lattice k / rate inside [start, end], rounding-safe at both ends
+    first = math.ceil(start * rate - 1e-9)
+    last = math.floor(end * rate + 1e-9)
+    return np.arange(first, last + 1) / rate
+
+
+def mean_sd_corridor(
+    curves: Sequence[tuple[np.ndarray, np.ndarray]],
+    *,
+    names: Sequence[str] = (),
+    sd_factor: float = 1.0,
+    rate: float | None = None,
+) -> Corridor:
+    """The mean +- ``sd_factor`` SD corridor of ``curves`` [(time [s], values)], each linearly
+    interpolated onto :func:`common_grid`. Needs at least two curves."""
+    if len(curves) < 2:
+        raise ValidationError(f"a corridor needs at least two curves, got {len(curves)}")
+    if not (math.isfinite(sd_factor) and sd_factor > 0):
+        raise ValidationError(f"corridor sd_factor {sd_factor!r}: expected a positive number")
+    grid = common_grid([np.asarray(t, dtype=float) for t, _ in curves], rate)
+    stack = np.array([np.interp(grid, t, v) for t, v in curves], dtype=float)
+    labels = list(names) if names else [f"curve {i + 1}" for i in range(len(curves))]
+    return Corridor(grid, stack, labels, float(sd_factor))
+
+
+def on_grid(corridor: Corridor, time: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """``values`` interpolated onto the corridor's grid (NaN outside ``time``)."""
+    return np.interp(corridor.time, time, values, left=np.nan, right=np.nan)
+
+
+def inclusion(corridor: Corridor, time: np.ndarray, values: np.ndarray) -> float:
+    """Share (0..1) of the corridor's samples within ``time``'s span at which ``values`` lies
+    inside [lower, upper] (bounds included). NaN if the curve does not overlap the corridor."""
+    v = on_grid(corridor, np.asarray(time, float), np.asarray(values, float))
+    inside = np.isfinite(v)
+    if not inside.any():
+        return float("nan")
+    ok = (v[inside] >= corridor.lower[inside]) & (v[inside] <= corridor.upper[inside])
+    return float(ok.mean())
+
+
+def _peak(time: np.ndarray, values: np.ndarray) -> tuple[float, float]:
+    """(signed value of the largest |value|, its time)."""
+    i = int(np.nanargmax(np.abs(values)))
+    return float(values[i]), float(time[i])
+
+
+@dataclass
+class CorridorChannel:
+    """One channel of a corridor comparison (values SI, in ``unit``)."""
+
+    quantity: str
+    unit: str
+    corridor: Corridor
+    simulation: np.ndarray  # on corridor.time
+    simulations: np.ndarray  # [n, samples]: each test's own simulation
+    inclusion: float
+    iso: dict[str, Any] | None
+    subject_iso: dict[str, dict[str, Any] | None]  # each test's own rating (from its report)
+    peak_mean: float
+    peak_mean_time: float
+    peak_simulation: float
+    peak_simulation_time: float
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def peak_error_percent(self) -> float:
+        if self.peak_mean == 0:
+            return float("nan")
+        return 100.0 * (self.peak_simulation - self.peak_mean) / abs(self.peak_mean)
+
+    @property
+    def peak_time_error(self) -> float:
+        return self.peak_simulation_time - self.peak_mean_time
+
+
+def compare_corridor(
+    quantity: str,
+    unit: str,
+    corridor: Corridor,
+    simulations: Sequence[tuple[np.ndarray, np.ndarray]],
+    subject_iso: Mapping[str, dict[str, Any] | None] | None = None,
+) -> CorridorChannel:
+    """The mean of ``simulations`` [(time [s], values)] against ``corridor``."""
+    stack = np.array([on_grid(corridor, t, v) for t, v in simulations], dtype=float)
+    keep = np.all(np.isfinite(stack), axis=0)
+    if not keep.any():
+        raise ValidationError(f"{quantity}: no simulation overlaps the corridor")
+    notes = []
+    if not keep.all():
+        notes.append(
+            f"compared on {int(keep.sum())} of {keep.size} corridor samples (simulation overlap)"
+        )
+    sub = Corridor(
+        corridor.time[keep], corridor.curves[:, keep], corridor.names, corridor.sd_factor
+    )
+    sim = stack[:, keep].mean(axis=0)
+    try:
+        iso = iso18571_rate(sub.time, sub.mean, sim).as_dict()
+    except ValueError as error:
+        iso = None
+        notes.append(f"ISO/TS 18571 rating undefined: {error}")
+    pm, tm = _peak(sub.time, sub.mean)
+    ps, ts = _peak(sub.time, sim)
+    return CorridorChannel(
+        quantity,
+        unit,
+        sub,
+        sim,
+        stack[:, keep],
+        inclusion(sub, sub.time, sim),
+        iso,
+        dict(subject_iso or {}),
+        pm,
+        tm,
+        ps,
+        ts,
+        notes,
+    )
+
+
+@dataclass
+class CorridorReport:
+    """Every channel of one corridor folder."""
+
+    name: str
+    folder: Path
+    method: str
+    sd_factor: float
+    tests: list[str]
+    channels: list[CorridorChannel]
+    missing: list[str] = field(default_factory=list)  # tests of the folder without a report
+
+    def summary_frame(self) -> pd.DataFrame:
+        """One row per channel: rating against the corridor mean, inclusion, peak errors, and
+        the spread of the per-test ratings."""
+        rows = []
+        for c in self.channels:
+            ratings = [r["overall"] for r in c.subject_iso.values() if r]
+            row = {
+                "corridor": self.name,
+                "channel": c.quantity,
+                "unit": c.unit,
+                "tests": len(c.corridor.names),
+                "iso_overall_vs_mean": c.iso["overall"] if c.iso else None,
+                "iso_grade_vs_mean": c.iso["grade"] if c.iso else None,
+                "inclusion_share": c.inclusion,
+                "peak_mean": c.peak_mean,
+                "peak_mean_time [s]": c.peak_mean_time,
+                "peak_simulation": c.peak_simulation,
+                "peak_simulation_time [s]": c.peak_simulation_time,
+                "peak_error [%]": c.peak_error_percent,
+                "peak_time_error [s]": c.peak_time_error,
+                "iso_overall_per_test_min": min(ratings) if ratings else None,
+                "iso_overall_per_test_mean": float(np.mean(ratings)) if ratings else None,
+                "iso_overall_per_test_max": max(ratings) if ratings else None,
+            }
+            for key in ("corridor", "phase", "magnitude", "slope"):
+                row[f"iso_{key}_vs_mean"] = c.iso[key] if c.iso else None
+            rows.append(row)
+        return pd.DataFrame(rows)
+
+    def subjects_frame(self) -> pd.DataFrame:
+        """One row per test and channel: its own ISO/TS 18571 rating and grade."""
+        rows = []
+        for c in self.channels:
+            for test, r in c.subject_iso.items():
+                rows.append(
+                    {
+                        "channel": c.quantity,
+                        "test": test,
+                        "iso_overall": r["overall"] if r else None,
+                        "iso_grade": r["grade"] if r else None,
+                    }
+                )
+        return pd.DataFrame(rows)
+
+
+def read_corridor_file(path: Path) -> dict[str, Any]:
+    """The checked ``corridor.yaml``. Raises ValidationError naming the file and field."""
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise ValidationError(f"cannot read the corridor file: {exc}", file=path) from None
+    if not isinstance(data, dict):
+        raise ValidationError("expected a mapping (name, method, sd_factor, channels)", file=path)
+    unknown = sorted(set(data) - CORRIDOR_KEYS)
+    if unknown:
+        raise ValidationError(
+            f"unknown key(s) {', '.join(unknown)}: expected {', '.join(sorted(CORRIDOR_KEYS))}",
+            file=path,
+        )
+    method = data.get("method", "mean_sd")
+    if method not in METHODS:
+        raise ValidationError(f"method {method!r}: expected {', '.join(METHODS)}", file=path)
+    factor = data.get("sd_factor", 1.0)
+    if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not factor > 0:
+        raise ValidationError(f"sd_factor {factor!r}: expected a positive number", file=path)
+    channels = data.get("channels")
+    if channels is not None and not (
+        isinstance(channels, list) and all(isinstance(c, str) for c in channels)
+    ):
+        raise ValidationError("channels: expected a list of quantity names", file=path)
+    return {
+        "name": str(data.get("name", path.parent.name)),
+        "method": method,
+        "sd_factor": float(factor),
+        "channels": channels,
+    }
+
+
+def corridor_reports(
+    root: Path, entries: Sequence[BatchEntry]
+) -> tuple[list[CorridorReport], list[str]]:
+    """(a CorridorReport for every ``corridor.yaml`` at or below ``root`` from the validated
+    tests under its folder, tests without a report listed as missing; the messages of the
+    corridor files that could not be built: a broken corridor does not stop the batch)."""
+    out, errors = [], []
+    for path in sorted(Path(root).rglob(CORRIDOR_FILE)):
+        try:
+            out.append(corridor_report(path, entries))
+        except ValidationError as error:
+            errors.append(str(error))
+    return out, errors
+
+
+def corridor_report(path: Path, entries: Sequence[BatchEntry]) -> CorridorReport:
+    """The corridor of ``path`` (a corridor.yaml) over the tests of ``entries`` below it."""
+    spec = read_corridor_file(path)
+    folder = path.parent.resolve()
+    members = [e for e in entries if folder in Path(e.folder).resolve().parents]
+    done = [e for e in members if e.report is not None]
+    missing = [e.name for e in members if e.report is None]
+    if len(done) < 2:
+        raise ValidationError(
+            f"{len(done)} validated test(s) under the folder; a corridor needs two",
+            file=path,
+        )
+    wanted = spec["channels"] or [c.quantity for c in done[0].report.channels]
+    channels = []
+    for quantity in wanted:
+        found = [(e.name, c) for e in done for c in e.report.channels if c.quantity == quantity]
+        if len(found) < 2:
+            raise ValidationError(
+                f"channel {quantity!r} is in {len(found)} test(s); a corridor needs two",
+                file=path,
+            )
+        corridor = mean_sd_corridor(
+            [(c.aligned.time, c.aligned.reference) for _, c in found],
+            names=[n for n, _ in found],
+            sd_factor=spec["sd_factor"],
+        )
+        channels.append(
+            compare_corridor(
+                quantity,
+                found[0][1].unit,
+                corridor,
+                [(c.aligned.time, c.aligned.simulation) for _, c in found],
+                {n: c.iso for n, c in found},
+            )
+        )
+    return CorridorReport(
+        spec["name"],
+        folder,
+        spec["method"],
+        spec["sd_factor"],
+        [e.name for e in done],
+        channels,
+        missing,
+    )
