@@ -35,6 +35,28 @@ sled:
   pulse_time_unit: s
   pulse_acceleration_unit: g
 
+# Used only with collision.type: t1_driven (scenarios/nbdl_15g_frontal.yaml): the occupant's neck
+# and head on a T1 body that follows measured curves; no vehicle, seat or belt.
+t1:
+  motion_file: ""                 # CSV next to the scenario: time and the T1 curves
+  subject: ""                     # replaces {subject} in the column names
+  time_column: "time"
+  time_unit: s
+  x_column: "x"
+  x_input: acceleration           # acceleration (integrated from rest) | displacement
+  x_unit: m/s^2
+  x_sign: 1
+  z_column: "z"
+  z_input: displacement
+  z_unit: m
+  z_sign: 1
+  rotation_column: "rotation"
+  rotation_input: displacement
+  rotation_unit: deg
+  rotation_sign: 1                # crashlab's angles are positive in extension (x toward z)
+  sled_x_column: ""               # T1 x relative to the sled; empty: outputs in the drive's frame
+  sled_x_unit: m
+
 environment:
   gravity: {value: 9.81 m/s^2, source: "Table 4"}
   # One cosine road bump (robustness of the headrest trigger); height 0 is the paper's flat road.
@@ -131,6 +153,7 @@ occupant:
   neck_stiffness: {value: 1.5 N*m/deg, source: "Table 5 (head-neck), applied at each of the 5 neck joints"}
   neck_damping: {value: 0.02 N*m*s/deg, source: "Table 5 (head-neck), applied at each of the 5 neck joints"}
   neck_spring_applies_to: each_joint   # or whole_neck: Table 5 read as head-to-torso stiffness
+  neck_model: table5              # or nbdl_calibrated (crashlab/model/neck.py; README, NBDL validation)
 
 seatbelt:
   tension_only: false             # the paper's belt is a linear spring (Table 5, Eq. 5)

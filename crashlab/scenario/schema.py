@@ -87,7 +87,7 @@ def _brake() -> dict[str, Field]:
 
 SCHEMA: dict[str, Any] = {
     "collision": {
-        "type": enum("frontal", "rear", "sled"),
+        "type": enum("frontal", "rear", "sled", "t1_driven"),
         "striker_speed": pos("m/s"),
         "struck_speed": nonneg("m/s"),
         "contact_time": nonneg("s"),
@@ -105,6 +105,30 @@ SCHEMA: dict[str, Any] = {
         "pulse_file": STRING,
         "pulse_time_unit": STRING,
         "pulse_acceleration_unit": STRING,
+    },
+    "t1": {
+        # collision.type: t1_driven (crashlab/model/t1_driven.py). The neck and head on a T1
+        # body whose x, z and rotation follow the columns of a CSV; each column is a
+        # displacement or an acceleration (integrated from rest at the record's start).
+        "motion_file": STRING,
+        "subject": STRING,  # replaces {subject} in the column names below
+        "time_column": STRING,
+        "time_unit": STRING,
+        "x_column": STRING,
+        "x_input": enum("acceleration", "displacement"),
+        "x_unit": STRING,
+        "x_sign": Field("number", lo=-1.0, hi=1.0),
+        "z_column": STRING,
+        "z_input": enum("acceleration", "displacement"),
+        "z_unit": STRING,
+        "z_sign": Field("number", lo=-1.0, hi=1.0),
+        "rotation_column": STRING,
+        "rotation_input": enum("acceleration", "displacement"),
+        "rotation_unit": STRING,
+        "rotation_sign": Field("number", lo=-1.0, hi=1.0),
+        # T1 x relative to the sled (the output frame); empty: the sled is the drive's frame
+        "sled_x_column": STRING,
+        "sled_x_unit": STRING,
     },
     "environment": {
         "gravity": nonneg("m/s^2"),
@@ -183,6 +207,9 @@ SCHEMA: dict[str, Any] = {
         "neck_stiffness": pos("N*m/rad"),
         "neck_damping": nonneg("N*m*s/rad"),
         "neck_spring_applies_to": enum("each_joint", "whole_neck"),
+        # table5: neck_stiffness/neck_damping above; nbdl_calibrated: the neck calibrated on
+        # the NBDL 15 g volunteers (crashlab/model/neck.py, with its source)
+        "neck_model": enum("table5", "nbdl_calibrated"),
     },
     "seatbelt": {
         "tension_only": BOOL,

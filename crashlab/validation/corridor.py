@@ -18,7 +18,9 @@ on the 10 kHz grid of its report) and compares the simulation with it:
 * ISO/TS 18571 rating of the simulation curve against the corridor mean;
 * inclusion: the share of the corridor's time samples at which the simulation curve lies
   inside [mean - k SD, mean + k SD];
-* peak (largest |value|) and peak-time errors against the corridor mean.
+* peak and peak-time errors against the corridor mean, as every validation's
+  (crashlab.metrics.deviation.peak_errors: the largest |value| with its sign, simulation minus
+  mean, in % of |mean's peak|).
 
 The SD is the sample standard deviation (ddof = 1, the n - 1 estimate of the spread of the
 population the repeats come from). An arc-length corridor as ARCGen builds it (Hartlen &
@@ -38,6 +40,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from crashlab.metrics.deviation import peak_errors
 from crashlab.metrics.iso18571 import rate as iso18571_rate
 from crashlab.validation.errors import ValidationError
 
@@ -125,12 +128,6 @@ def inclusion(corridor: Corridor, time: np.ndarray, values: np.ndarray) -> float
     return float(ok.mean())
 
 
-def _peak(time: np.ndarray, values: np.ndarray) -> tuple[float, float]:
-    """(signed value of the largest |value|, its time)."""
-    i = int(np.nanargmax(np.abs(values)))
-    return float(values[i]), float(time[i])
-
-
 @dataclass
 class CorridorChannel:
     """One channel of a corridor comparison (values SI, in ``unit``)."""
@@ -186,8 +183,9 @@ def compare_corridor(
     except ValueError as error:
         iso = None
         notes.append(f"ISO/TS 18571 rating undefined: {error}")
-    pm, tm = _peak(sub.time, sub.mean)
-    ps, ts = _peak(sub.time, sim)
+    peaks = peak_errors(sub.time, sub.mean, sim)
+    pm, tm = peaks.reference_peak, peaks.reference_peak_time
+    ps, ts = peaks.candidate_peak, peaks.candidate_peak_time
     return CorridorChannel(
         quantity,
         unit,

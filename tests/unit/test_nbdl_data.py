@@ -69,7 +69,7 @@ def test_read_back_gives_the_readme_numbers():
         assert ch["head_rotation_deg"].values.max() < 2.0
     # README: head rotation peaks at about 86 deg, angular acceleration at about 2000 rad/s^2
     rotation = [-t.channels["head_rotation_deg"].values.min() for t in tests.values()]
-    angular = [-t.channels["head_angular_acceleration_y"].values.min() for t in tests.values()]
+    angular = [-t.channels["head_angular_acceleration"].values.min() for t in tests.values()]
     assert np.mean(rotation) == pytest.approx(86.0, abs=1.0)  # measured 85.8 deg
     assert np.mean(angular) == pytest.approx(2000.0, rel=0.05)  # measured 1946 rad/s^2
     # units: g -> m/s^2 and mm -> m exactly as written
@@ -87,7 +87,7 @@ def test_accelerations_are_smooth_enough_to_count_as_cfc180():
         for name in (
             "head_acceleration_sled_x",
             "head_acceleration_sled_z",
-            "head_angular_acceleration_y",
+            "head_angular_acceleration",
         ):
             v = test.channels[name].values
             change = np.max(np.abs(cfc_filter(v, 2000.0, 180) - v)) / np.max(np.abs(v))

@@ -1,6 +1,8 @@
 """Split the NBDL 15 g frontal files (one CSV per channel, one column per subject) into one
 test folder per subject: ``subject_<id>/nbdl_<id>.csv`` (one column per channel) and its
-``test.yaml``.
+``test.yaml``; and write the T1 curves of all subjects as the drive of
+``scenarios/nbdl_15g_frontal.yaml``: ``scenarios/nbdl/nbdl_15g_t1.csv``, columns
+``<channel> <subject> [unit]`` (``t1.subject`` picks the subject).
 
 The values are copied as text, field by field: nothing is parsed and written back, so no value
 changes (tests/unit/test_nbdl_data.py checks every field against the source files).
@@ -52,12 +54,12 @@ sample_rate: 2 kHz
 # are taken as CFC 180 (not filtered again) and the simulation is filtered at CFC 180. (CFC 600
 # and 1000 need more than 2.5 and 4.2 kHz.)
 filter_class: CFC180
-overrides: ["t1.file=../validation_data/nbdl_15g/subject_{subject}/nbdl_{subject}.csv"]
+overrides: ["t1.subject={subject}"]   # the scenario drives T1 with this subject's curves
 channel_defaults: {{file: nbdl_{subject}.csv, time_column: "time [ms]", time_unit: ms}}
 channels:
   head_acceleration_sled_x: {{column: "head_xaccel [g]", unit: g}}
   head_acceleration_sled_z: {{column: "head_zaccel [g]", unit: g}}
-  head_angular_acceleration_y: {{column: "head_yrotaccel [rad/s^2]", unit: rad/s^2, sign: -1}}
+  head_angular_acceleration: {{column: "head_yrotaccel [rad/s^2]", unit: rad/s^2, sign: -1}}
   head_rotation_deg: {{column: "head_yrotdisp [deg]", unit: deg, sign: -1}}
   head_displacement_sled_x: {{column: "head_xdisp [mm]", unit: mm}}
   head_displacement_sled_z: {{column: "head_zdisp [mm]", unit: mm}}
@@ -101,6 +103,23 @@ def main(source: Path) -> None:
                 w.writerow([t, *(data[stem][subject][i] for stem in CHANNELS)])
         shutil.copyfile(source / "README.md", folder / "SOURCE_README.md")
         (folder / "test.yaml").write_text(TEST_YAML.format(subject=subject))
+    t1 = [stem for stem in CHANNELS if stem.startswith("t1_")]
+    drive = HERE.parents[1] / "scenarios" / "nbdl"
+    drive.mkdir(exist_ok=True)
+    with open(drive / "nbdl_15g_t1.csv", "w", newline="") as f:
+        f.write(
+            "# NBDL 15 g frontal sled tests, T1 curves of the seven volunteers (Ewing & Thomas\n"
+            "# 1972, NHTSA Biomechanics Test Database, digitised by ARCGen; values unchanged).\n"
+            "# Written by validation_data/nbdl_15g/make_tests.py; provenance: SOURCE_README.md.\n"
+        )
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(
+            ["time [ms]"]
+            + [f"{stem} {s} [{CHANNELS[stem]}]" for s in SUBJECTS for stem in t1]
+        )
+        for i, t in enumerate(time):
+            w.writerow([t] + [data[stem][s][i] for s in SUBJECTS for stem in t1])
+    shutil.copyfile(source / "README.md", drive / "SOURCE_README.md")
 
 
 if __name__ == "__main__":

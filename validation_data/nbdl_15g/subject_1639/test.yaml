@@ -11,12 +11,12 @@ sample_rate: 2 kHz
 # are taken as CFC 180 (not filtered again) and the simulation is filtered at CFC 180. (CFC 600
 # and 1000 need more than 2.5 and 4.2 kHz.)
 filter_class: CFC180
-overrides: ["t1.file=../validation_data/nbdl_15g/subject_1639/nbdl_1639.csv"]
+overrides: ["t1.subject=1639"]   # the scenario drives T1 with this subject's curves
 channel_defaults: {file: nbdl_1639.csv, time_column: "time [ms]", time_unit: ms}
 channels:
   head_acceleration_sled_x: {column: "head_xaccel [g]", unit: g}
   head_acceleration_sled_z: {column: "head_zaccel [g]", unit: g}
-  head_angular_acceleration_y: {column: "head_yrotaccel [rad/s^2]", unit: rad/s^2, sign: -1}
+  head_angular_acceleration: {column: "head_yrotaccel [rad/s^2]", unit: rad/s^2, sign: -1}
   head_rotation_deg: {column: "head_yrotdisp [deg]", unit: deg, sign: -1}
   head_displacement_sled_x: {column: "head_xdisp [mm]", unit: mm}
   head_displacement_sled_z: {column: "head_zdisp [mm]", unit: mm}
