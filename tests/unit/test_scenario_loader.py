@@ -51,7 +51,7 @@ def error_of(*args, **kwargs) -> str:
 def test_shipped_scenarios_load(path: Path) -> None:
     sc = load_scenario(path)
     assert sc.name == path.stem
-    assert sc.collision_type in ("frontal", "rear", "sled")
+    assert sc.collision_type in ("frontal", "rear", "sled", "t1_driven")
 
 
 def test_shipped_scenarios_content() -> None:
