@@ -416,6 +416,9 @@ def validate(
                 f"{e.name}: {e.status}" + (f" ({e.error})" if e.error else "")
                 for e in report.entries
             ]
+            for corridor in report.corridors:
+                lines.extend(corridor.lines())
+            lines.extend(f"corridor not built: {text}" for text in report.corridor_errors)
             lines.append(", ".join(f"{n} {k}" for k, n in counts.items()))
             lines.append(f"Summary written to {report.files.get('index', out)}")
             met = counts["failed"] == 0 and counts["error"] == 0

@@ -154,6 +154,8 @@ occupant:
   neck_damping: {value: 0.02 N*m*s/deg, source: "Table 5 (head-neck), applied at each of the 5 neck joints"}
   neck_spring_applies_to: each_joint   # or whole_neck: Table 5 read as head-to-torso stiffness
   neck_model: table5              # or nbdl_calibrated (crashlab/model/neck.py; README, NBDL validation)
+  neck_end_stiffness: {value: 0 N*m/deg^2, source: "Table 5 (a linear spring: no stiffening end)"}
+  neck_end_angle: {value: 0 deg, source: "Table 5 (unused while neck_end_stiffness is 0)"}
 
 seatbelt:
   tension_only: false             # the paper's belt is a linear spring (Table 5, Eq. 5)

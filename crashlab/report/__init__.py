@@ -146,11 +146,12 @@ def write_batch(batch: BatchReport, out: str | Path) -> dict[str, Path]:
         links = {str(e.folder): e.link for e in batch.entries if e.link}
         corridor_links = write_corridors(batch, tmp, used)
         index = index_html(batch, links)
-        if corridor_links:
+        errors = getattr(batch, "corridor_errors", [])
+        if corridor_links or errors:
             items = "".join(
                 f'<li><a href="{escape(link)}">{escape(name)}</a></li>'
                 for name, link in corridor_links.items()
-            )
+            ) + "".join(f'<li class="error">not built: {escape(e)}</li>' for e in errors)
             index = index.replace("</body>", f"<h2>Corridors</h2><ul>{items}</ul></body>", 1)
         atomic_write_text(tmp / INDEX_FILE, index)
         write_summary_xlsx(batch, tmp / SUMMARY_FILE)

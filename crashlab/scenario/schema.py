@@ -210,6 +210,10 @@ SCHEMA: dict[str, Any] = {
         # table5: neck_stiffness/neck_damping above; nbdl_calibrated: the neck calibrated on
         # the NBDL 15 g volunteers (crashlab/model/neck.py, with its source)
         "neck_model": enum("table5", "nbdl_calibrated"),
+        # stiffening end of each neck joint (table5 model): an extra restoring moment
+        # neck_end_stiffness * (|angle| - neck_end_angle)^2 beyond neck_end_angle
+        "neck_end_stiffness": nonneg("N*m/rad^2"),
+        "neck_end_angle": q("rad", 0.0, hi=90 * _DEG, limits="between 0 deg and 90 deg"),
     },
     "seatbelt": {
         "tension_only": BOOL,

@@ -244,6 +244,18 @@ class CorridorReport:
             rows.append(row)
         return pd.DataFrame(rows)
 
+    def lines(self) -> list[str]:
+        """One text line per channel (for the command line)."""
+        out = []
+        for c in self.channels:
+            iso = f"{c.iso['overall']:.3f} ({c.iso['grade']})" if c.iso else "undefined"
+            out.append(
+                f"corridor {self.name} {c.quantity}: ISO/TS 18571 {iso} against the mean, "
+                f"inside {100 * c.inclusion:.0f}% of the time, peak error "
+                f"{c.peak_error_percent:+.1f}%, peak time error {1e3 * c.peak_time_error:+.1f} ms"
+            )
+        return out
+
     def subjects_frame(self) -> pd.DataFrame:
         """One row per test and channel: its own ISO/TS 18571 rating and grade."""
         rows = []
