@@ -29,6 +29,10 @@ def simulate(scenario: Scenario) -> RunResult:
     A solver blow-up gives a result with ``complete=False`` and ``failure`` set; call
     :func:`check_complete` to turn that into a SolverError.
     """
+    if scenario["collision.type"] == "t1_driven":  # neck and head on a driven T1, no vehicle
+        from crashlab.model.t1_driven import simulate_t1_driven
+
+        return simulate_t1_driven(scenario)
     start = wallclock.perf_counter()
     model = build_model(scenario)
     built = wallclock.perf_counter()

@@ -1,0 +1,365 @@
+"""``collision.type: t1_driven``: build, settle, solve and record a run of the occupant's neck
+and head on a driven T1 (the part crashlab.model.parts.t1_drive); no vehicle, seat or belt.
+
+The run has no vehicles, so it does not go through the crash model's solver and signals
+(``crashlab.solve``, ``crashlab.signals``, which read vehicle 1 and the headrest sensor):
+``crashlab.pipeline.simulate`` calls :func:`simulate_t1_driven` for this collision type. The
+neck is first settled under gravity with T1 held at its initial pose (``settle.method``).
+
+Outputs (SI; the drive's frame is inertial, x forward, z up, with the sled's axes):
+``head_acceleration_sled_x/z`` the head CG's acceleration (kinematic, no gravity) along the
+sled's axes; ``head_acceleration_x/z`` the same in the head frame; ``head_angular_acceleration``
+[rad/s^2] and ``head_rotation_deg`` (head angle from t = 0), positive in extension (x toward
+z, crashlab's sign for every angle); ``head_displacement_sled_x/z`` the head CG relative to
+the sled (``t1.sled_x_column``) from its start; ``head_torso_rotation_deg`` the head relative
+to T1; T1's own curves; the drive's forces; stick-figure points (x relative to the sled).
+"""
+
+from __future__ import annotations
+
+import time as wallclock
+from dataclasses import dataclass
+
+import exudyn as exu
+import numpy as np
+import pandas as pd
+
+from crashlab.errors import ModelError, SolverError
+from crashlab.model.assembly import Assembly, Tree
+from crashlab.model.geometry import CabinGeometry, cabin_geometry, vehicle_geometry
+from crashlab.model.kinematics import (
+    joint_spring_energy,
+    kinetic_energy,
+    point_position,
+    potential_energy,
+    tree_frames,
+)
+from crashlab.model.params import from_scenario
+from crashlab.model.parts import t1_drive
+from crashlab.model.parts.t1_drive import DRIVEN, NECK_LINKS, Drive
+from crashlab.model.t1_motion import AXES, T1Motion, read_t1_motion
+from crashlab.result import RunResult, SummaryValue
+
+
+@dataclass
+class T1Model:
+    """The assembled t1_driven system and what the solver and the outputs need."""
+
+    system: exu.SystemContainer
+    mbs: exu.MainSystem
+    scenario: object
+    cabin: CabinGeometry
+    tree: Tree
+    node: int
+    sensors: dict[str, int]
+    drive: Drive
+
+    @property
+    def motion(self) -> T1Motion:
+        return self.drive.motion
+
+    @property
+    def neck_law(self):
+        return self.drive.law
+
+
+def build_t1_model(scenario) -> T1Model:
+    """Assemble a t1_driven scenario (SI values). Raises ModelError / ScenarioError."""
+    p = scenario.__getitem__
+    params = from_scenario(t1_drive.Params, scenario)
+    motion = read_t1_motion(p, p("collision.duration"))
+    cabin = cabin_geometry(p)
+    # the Assembly's vehicle arguments are unused here (no vehicle parts)
+    asm = Assembly(
+        scenario, vehicle_geometry(p), cabin, cabin, np.zeros(2), p("environment.gravity")
+    )
+    asm.params["t1_drive"] = params
+    tree = t1_drive.add_bodies(asm, params)
+    drive = t1_drive.add_drive(asm, params, motion)
+    asm.mbs.Assemble()
+    return T1Model(
+        asm.system,
+        asm.mbs,
+        scenario,
+        cabin,
+        tree,
+        asm.tree_nodes[tree.name],
+        asm.sensors,
+        drive,
+    )
+
+
+def _quiet(settings: exu.SimulationSettings) -> None:
+    settings.timeIntegration.verboseMode = 0
+    settings.timeIntegration.stepInformation = 0
+    settings.staticSolver.verboseMode = 0
+    settings.show.statistics = False
+    settings.show.computationTime = False
+    settings.solution.file.write = False
+    settings.linearSolver.solverType = exu.LinearSolverType.EigenDense
+
+
+def _settle(model: T1Model, method: str) -> np.ndarray:
+    """Neck at rest under gravity with T1 held at its initial pose (static solve)."""
+    mbs = model.mbs
+    n = len(model.tree.links)
+    q0 = np.zeros(n)
+    for link, axis in zip(DRIVEN, AXES, strict=True):
+        q0[model.tree.index[link]] = float(model.motion.axes[axis].position(0.0))
+    mbs.SetNodeParameter(model.node, "initialCoordinates", q0.tolist())
+    mbs.Assemble()
+    if method == "none":
+        return q0
+    if method != "static":
+        raise ModelError(
+            f"settle.method {method!r}: a t1_driven scenario settles 'static' or 'none'"
+        )
+    settings = exu.SimulationSettings()
+    _quiet(settings)
+    settings.staticSolver.numberOfLoadSteps = 10
+    settings.staticSolver.newton.relativeTolerance = 1e-10
+    settings.staticSolver.newton.absoluteTolerance = 1e-10
+    settings.staticSolver.newton.maxIterations = 50
+    settings.staticSolver.adaptiveStep = True
+    try:
+        ok = mbs.SolveStatic(settings)
+    except Exception:  # Exudyn's own solver errors, reported as ours below
+        ok = False
+    q = np.array(mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current))
+    if not ok or not np.all(np.isfinite(q)):
+        raise SolverError("settling the neck under gravity (static) did not converge")
+    return q
+
+
+def solve_t1_model(model: T1Model) -> dict:
+    """Settle, then integrate; returns the sensors' stored data and bookkeeping."""
+    sc = model.scenario
+    wall = {}
+    t0 = wallclock.perf_counter()
+    q = _settle(model, sc["settle.method"])
+    velocity = np.zeros_like(q)
+    for link, axis in zip(DRIVEN, AXES, strict=True):
+        velocity[model.tree.index[link]] = float(model.motion.axes[axis].velocity(0.0))
+    mbs = model.mbs
+    mbs.SetNodeParameter(model.node, "initialCoordinates", q.tolist())
+    mbs.SetNodeParameter(model.node, "initialCoordinates_t", velocity.tolist())
+    mbs.Assemble()
+    wall["settle"] = wallclock.perf_counter() - t0
+    model.drive.hold[0] = False
+
+    from crashlab.solve import impact_settings  # the crash runs' settings (solver.*)
+
+    settings, solver_type = impact_settings(sc)
+    t1 = wallclock.perf_counter()
+    failure = None
+    try:
+        ok = mbs.SolveDynamic(settings, solverType=solver_type)
+    except Exception as error:  # Exudyn raises plain RuntimeError/ValueError on divergence
+        if "KeyboardInterrupt" in str(error):
+            raise KeyboardInterrupt from None
+        ok, failure = False, f"solver stopped: {error}"
+    wall["solve"] = wallclock.perf_counter() - t1
+    data = {name: np.array(mbs.GetSensorStoredData(s)) for name, s in model.sensors.items()}
+    end = settings.timeIntegration.endTime
+    reached = float(data["occupant_q"][-1, 0]) if len(data["occupant_q"]) else 0.0
+    if not ok and failure is None:
+        failure = f"solver stopped at t = {reached:.4f} s"
+    if not all(np.all(np.isfinite(v)) for v in data.values() if v.size):
+        failure = f"solution blew up (non-finite values) before t = {end:g} s"
+    if failure is None and reached < end - 1.5 * sc["solver.step"]:
+        failure = f"solver stopped at t = {reached:.4f} s of {end:g} s"
+    solver = mbs.sys.get("dynamicSolver")
+    stats = {"method": sc["solver.method"], "end_time_reached": reached}
+    if solver is not None:
+        for key in ("currentStepIndex", "newtonStepsCount", "newtonJacobiCount"):
+            if hasattr(solver.it, key):
+                stats[key] = int(getattr(solver.it, key))
+    return {"data": data, "settled": q, "wall": wall, "failure": failure, "stats": stats}
+
+
+def _rot_to_local(vector: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([c * vector[:, 0] + s * vector[:, 1], -s * vector[:, 0] + c * vector[:, 1]], -1)
+
+
+def t1_histories(model: T1Model, raw: dict) -> tuple[pd.DataFrame, dict[str, str]]:
+    """Every output on the solver's grid (SI; angles in deg where named)."""
+    data = raw["data"]
+    steps = min(len(v) for v in data.values())
+    time = data["occupant_q"][:steps, 0]
+    q, q_t, q_tt = (data[k][:steps, 1:] for k in ("occupant_q", "occupant_q_t", "occupant_q_tt"))
+    tree, cabin = model.tree, model.cabin
+    frames = tree_frames(tree, q, q_t)
+    index = tree.index
+    cols: dict[str, np.ndarray] = {"time": time}
+    units: dict[str, str] = {"time": "s"}
+
+    def add(name: str, values: np.ndarray, unit: str) -> None:
+        cols[name] = np.asarray(values, dtype=float)
+        units[name] = unit
+
+    revolute = [index["t1"], *(index[n] for n in NECK_LINKS)]
+    head_angle = frames.angle[index["head"]]
+    t1_angle = frames.angle[index["t1"]]
+    sled_x = model.motion.sled_x(time)
+    head = point_position(tree, frames, "head", cabin.head_com)
+    accel = data["head_acceleration"][:steps, 1:3]
+    add("head_acceleration_sled_x", accel[:, 0], "m/s^2")
+    add("head_acceleration_sled_z", accel[:, 1], "m/s^2")
+    local = _rot_to_local(accel, head_angle)
+    add("head_acceleration_x", local[:, 0], "m/s^2")
+    add("head_acceleration_z", local[:, 1], "m/s^2")
+    add("head_acceleration_resultant", np.hypot(local[:, 0], local[:, 1]), "m/s^2")
+    add("head_angular_acceleration", q_tt[:, revolute].sum(axis=1), "rad/s^2")
+    add("head_rotation_deg", np.degrees(head_angle - head_angle[0]), "deg")
+    add(
+        "head_torso_rotation_deg",
+        np.degrees((head_angle - t1_angle) - (head_angle - t1_angle)[0]),
+        "deg",
+    )
+    add("head_displacement_sled_x", head[:, 0] - sled_x - (head[0, 0] - sled_x[0]), "m")
+    add("head_displacement_sled_z", head[:, 1] - head[0, 1], "m")
+    t1 = point_position(tree, frames, "t1", cabin.t1)
+    add("t1_displacement_x", t1[:, 0] - t1[0, 0], "m")
+    add("t1_displacement_z", t1[:, 1] - t1[0, 1], "m")
+    add("t1_displacement_sled_x", t1[:, 0] - sled_x - (t1[0, 0] - sled_x[0]), "m")
+    add("t1_rotation_deg", np.degrees(t1_angle - t1_angle[0]), "deg")
+    add("t1_acceleration_sled_x", q_tt[:, index["t1_x"]], "m/s^2")
+    add("t1_acceleration_sled_z", q_tt[:, index["t1_z"]], "m/s^2")
+    for name, link in zip(DRIVEN, DRIVEN, strict=True):
+        add(f"drive_{name}_force", data[f"drive_{link}"][:steps, 1], "N*m" if name == "t1" else "N")
+    # stick figure in the sled frame (x relative to the sled)
+    links = ["t1", *NECK_LINKS[:-1]]
+    for k, point in enumerate(cabin.neck_joints):
+        pos = point_position(tree, frames, links[k], point)
+        add(f"neck_{k}_x", pos[:, 0] - sled_x, "m")
+        add(f"neck_{k}_z", pos[:, 1], "m")
+    add("head_cg_x", head[:, 0] - sled_x, "m")
+    add("head_cg_z", head[:, 1], "m")
+    return pd.DataFrame(cols), units
+
+
+def t1_energy(model: T1Model, raw: dict) -> pd.DataFrame:
+    """Energy [J] on the solver's grid: kinetic, gravity, neck springs, their sum, the drive's
+    work (the constraints' power integrated by the trapezoidal rule) and the neck dampers'
+    dissipation (likewise): total - total(0) = work_in - dissipated."""
+    data = raw["data"]
+    steps = min(len(v) for v in data.values())
+    time = data["occupant_q"][:steps, 0]
+    q, q_t = data["occupant_q"][:steps, 1:], data["occupant_q_t"][:steps, 1:]
+    tree = model.tree
+    frames = tree_frames(tree, q, q_t)
+    out = {
+        "time": time,
+        "kinetic": kinetic_energy(tree, frames),
+        "gravity": potential_energy(tree, frames, model.scenario["environment.gravity"]),
+        "joint_springs": joint_spring_energy(tree, q) + model.neck_law.extra_energy(q, tree),
+    }
+    power = np.zeros(steps)
+    for link in DRIVEN:
+        # the connector's reported force is its reaction: the drive pushes with minus it
+        power -= data[f"drive_{link}"][:steps, 1] * q_t[:, tree.index[link]]
+    dissipation_rate = np.zeros(steps)
+    for i, lk in enumerate(tree.links):
+        if lk.damping:
+            dissipation_rate += lk.damping * q_t[:, i] ** 2
+    frame = pd.DataFrame(out)
+    frame["total"] = frame[["kinetic", "gravity", "joint_springs"]].sum(axis=1)
+
+    def integral(rate: np.ndarray) -> np.ndarray:
+        w = np.zeros(steps)
+        if steps > 1:
+            w[1:] = np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(time))
+        return w
+
+    frame["work_in"] = integral(power)
+    frame["dissipated"] = integral(dissipation_rate)
+    return frame
+
+
+def _peak(time: np.ndarray, values: np.ndarray) -> tuple[float, float]:
+    i = int(np.argmax(np.abs(values)))
+    return float(values[i]), float(time[i])
+
+
+def simulate_t1_driven(scenario) -> RunResult:
+    """Build, solve and assemble a t1_driven run (RunResult; outputs on the output grid)."""
+    from crashlab.signals import resample
+
+    start = wallclock.perf_counter()
+    model = build_t1_model(scenario)
+    built = wallclock.perf_counter()
+    raw = solve_t1_model(model)
+    native, units = t1_histories(model, raw)
+    histories = resample(native, scenario["output.sample_rate"], scenario["collision.duration"])
+    summary: dict[str, SummaryValue] = {}
+    t = native["time"].to_numpy()
+    for key, unit, text in (
+        ("head_acceleration_sled_x", "m/s^2", "head CG x acceleration, sled axes"),
+        ("head_acceleration_sled_z", "m/s^2", "head CG z acceleration, sled axes"),
+        ("head_angular_acceleration", "rad/s^2", "head angular acceleration (+ extension)"),
+        ("head_rotation_deg", "deg", "head rotation from t = 0 (+ extension)"),
+        ("head_displacement_sled_x", "m", "head CG x displacement relative to the sled"),
+        ("head_displacement_sled_z", "m", "head CG z displacement relative to the sled"),
+    ):
+        value, when = _peak(t, native[key].to_numpy())
+        summary[f"{key}_peak"] = SummaryValue(value, unit, f"largest |{text}|")
+        summary[f"{key}_peak_time"] = SummaryValue(when, "s", f"time of the largest |{text}|")
+    tracking = t1_tracking_error(model, native)
+    for axis, err in tracking.items():
+        unit = "deg" if axis == "rotation" else "m"
+        summary[f"t1_{axis}_tracking_error"] = SummaryValue(
+            err, unit, f"largest |T1 {axis} - prescribed| over the run"
+        )
+    energy = t1_energy(model, raw)
+    summary["drive_work"] = SummaryValue(
+        float(energy["work_in"].iloc[-1]), "J", "work done by the T1 drive on the neck and head"
+    )
+    complete, failure = raw["failure"] is None, raw["failure"]
+    stats = dict(raw["stats"])
+    stats["solver_step"] = scenario["solver.step"]
+    stats["output_resampling"] = "linear interpolation between solver steps"
+    stats["neck_model"] = model.neck_law.source
+    wall = dict(raw["wall"])
+    wall["build"] = built - start
+    return RunResult(
+        scenario=scenario,
+        time_histories=histories,
+        units=units,
+        summary=summary,
+        events={"trigger_time": None, "first_contact_time": 0.0},
+        solver_stats=stats,
+        wall_times=wall,
+        complete=complete,
+        failure=failure,
+    )
+
+
+def t1_tracking_error(model: T1Model, native: pd.DataFrame) -> dict[str, float]:
+    """Largest deviation of the simulated T1 from the prescribed motion: x, z [m], rotation
+    [deg] (the T1 point's displacement against the splines')."""
+    t = native["time"].to_numpy()
+    m = model.motion.axes
+    return {
+        "x": float(
+            np.max(
+                np.abs(native["t1_displacement_x"] - (m["x"].position(t) - m["x"].position(0.0)))
+            )
+        ),
+        "z": float(
+            np.max(
+                np.abs(native["t1_displacement_z"] - (m["z"].position(t) - m["z"].position(0.0)))
+            )
+        ),
+        "rotation": float(
+            np.max(
+                np.abs(
+                    native["t1_rotation_deg"]
+                    - np.degrees(m["rotation"].position(t) - m["rotation"].position(0.0))
+                )
+            )
+        ),
+    }
+
+
+__all__ = ["T1Model", "build_t1_model", "simulate_t1_driven", "solve_t1_model", "t1_energy"]
