@@ -13,8 +13,10 @@ from dataclasses import dataclass
 import exudyn as exu
 import numpy as np
 
+from crashlab.errors import ModelError
 from crashlab.model.assembly import Assembly, Link, Site, Surface, Tree
 from crashlab.model.geometry import NECK_JOINTS
+from crashlab.model.neck import neck_law
 from crashlab.model.params import scenario_field
 
 NAME = "occupant"
@@ -38,6 +40,9 @@ class Params:
     neck_stiffness: float = scenario_field("occupant.neck_stiffness")  # [N m/rad]
     neck_damping: float = scenario_field("occupant.neck_damping")  # [N m s/rad]
     neck_spring_applies_to: str = scenario_field("occupant.neck_spring_applies_to")
+    neck_model: str = scenario_field("occupant.neck_model")  # table5 | nbdl_calibrated
+    neck_end_stiffness: float = scenario_field("occupant.neck_end_stiffness")  # [N m/rad^2]
+    neck_end_angle: float = scenario_field("occupant.neck_end_angle")  # [rad]
 
 
 def add(asm: Assembly, params: Params) -> None:
@@ -68,9 +73,21 @@ def add(asm: Assembly, params: Params) -> None:
         "lower_body",
         c.lumbar,
     )
-    # Table 5's head-neck spring at every neck joint, or as the whole neck's stiffness: then
-    # each of the joints in series carries NECK_JOINTS times it
-    per_joint = NECK_JOINTS if params.neck_spring_applies_to == "whole_neck" else 1
+    # Table 5's head-neck spring at every neck joint, or as the whole neck's stiffness (then
+    # each of the joints in series carries NECK_JOINTS times it), or the NBDL-calibrated neck
+    law = neck_law(
+        params.neck_model,
+        params.neck_stiffness,
+        params.neck_damping,
+        params.neck_spring_applies_to,
+        params.neck_end_stiffness,
+        params.neck_end_angle,
+    )
+    if law.nonlinear:
+        raise ModelError(
+            "occupant.neck_end_stiffness > 0 (a stiffening neck end) is built only in "
+            "t1_driven scenarios so far; set it to 0 N*m/deg^2 in a crash scenario"
+        )
     parent = "upper_body"
     for k in range(NECK_JOINTS):
         is_head = k == NECK_JOINTS - 1
@@ -89,8 +106,8 @@ def add(asm: Assembly, params: Params) -> None:
                 mass=mass,
                 com=com,
                 inertia=inertia,
-                stiffness=per_joint * params.neck_stiffness,
-                damping=per_joint * params.neck_damping,
+                stiffness=law.linear_stiffness[k],
+                damping=law.damping[k],
             ),
             parent,
             joint,
