@@ -10,6 +10,7 @@ is the tree's force user function.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -63,15 +64,24 @@ class NeckLaw:
         return self.end_energy(q[:, first : first + NECK_JOINTS]).sum(axis=1)
 
 
-# Calibrated on the seven NBDL 15 g volunteers (validation_data/nbdl_15g, the corridor mean of
-# head x acceleration and head rotation; studies/nbdl_neck/calibrate.py, README "Validation on
-# the NBDL volunteers"): filled in by that script's result.
+# Calibrated on the seven NBDL 15 g volunteers (validation_data/nbdl_15g): per joint, uniform
+# over the five neck joints, the best of a 6 x 5 x 3 grid (stiffness 1.5-18 N m/deg, damping
+# 0.02-1 N m s/deg, stiffening end none or 0.01/0.05 N m/deg^2 beyond 15 deg) on the mean
+# ISO/TS 18571 rating of head x acceleration and head rotation against the corridor mean
+# (studies/nbdl_neck/calibrate.py; README "Validation on real people"). Nelder-Mead from there
+# (2.86 N m/deg, 0.279 N m s/deg, end 0.042 N m/deg^2 beyond 13.8 deg) gained 0.0015: the
+# round grid point is kept, and no stiffening end (it changed the score by < 0.002). Leave-one-
+# out over the seven subjects picks the same stiffness and damping every time.
+_DEG = math.pi / 180.0
 NBDL_CALIBRATED: dict = {
-    "stiffness": 5.0 * 180 / 3.141592653589793,  # [N m/rad] per joint (5 N m/deg)
-    "damping": 0.3 * 180 / 3.141592653589793,  # [N m s/rad] per joint (0.3 N m s/deg)
+    "stiffness": 3.0 / _DEG,  # [N m/rad] per joint (3.0 N m/deg)
+    "damping": 0.3 / _DEG,  # [N m s/rad] per joint (0.3 N m s/deg)
     "end_stiffness": 0.0,
     "end_angle": 0.0,
-    "source": "grid",
+    "source": (
+        "NBDL 15 g volunteers (Ewing & Thomas 1972), calibrated by studies/nbdl_neck/"
+        "calibrate.py: 3.0 N*m/deg and 0.3 N*m*s/deg at each of the 5 neck joints"
+    ),
 }
 
 
