@@ -117,6 +117,7 @@ def build_model(scenario) -> CrashModel:
     if world.collision_type not in PARTS:
         raise ModelError(
             f"collision.type must be 'frontal', 'rear' or 'sled', got {world.collision_type!r}"
+            " (t1_driven runs are built by crashlab.model.t1_driven)"
         )
     parts = PARTS[world.collision_type]
     params = [part.params(scenario) for part in parts]  # every value read once, up front

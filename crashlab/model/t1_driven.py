@@ -295,6 +295,8 @@ def simulate_t1_driven(scenario) -> RunResult:
     summary: dict[str, SummaryValue] = {}
     t = native["time"].to_numpy()
     for key, unit, text in (
+        ("head_acceleration_resultant", "m/s^2", "head CG acceleration, resultant"),
+        ("head_torso_rotation_deg", "deg", "head rotation relative to T1 (+ extension)"),
         ("head_acceleration_sled_x", "m/s^2", "head CG x acceleration, sled axes"),
         ("head_acceleration_sled_z", "m/s^2", "head CG z acceleration, sled axes"),
         ("head_angular_acceleration", "rad/s^2", "head angular acceleration (+ extension)"),
@@ -303,8 +305,9 @@ def simulate_t1_driven(scenario) -> RunResult:
         ("head_displacement_sled_z", "m", "head CG z displacement relative to the sled"),
     ):
         value, when = _peak(t, native[key].to_numpy())
-        summary[f"{key}_peak"] = SummaryValue(value, unit, f"largest |{text}|")
-        summary[f"{key}_peak_time"] = SummaryValue(when, "s", f"time of the largest |{text}|")
+        name = key.removesuffix("_deg")  # the crash runs' key names
+        summary[f"{name}_peak"] = SummaryValue(value, unit, f"largest |{text}|")
+        summary[f"{name}_peak_time"] = SummaryValue(when, "s", f"time of the largest |{text}|")
     tracking = t1_tracking_error(model, native)
     for axis, err in tracking.items():
         unit = "deg" if axis == "rotation" else "m"
