@@ -319,6 +319,14 @@ def simulate_t1_driven(scenario) -> RunResult:
         float(energy["work_in"].iloc[-1]), "J", "work done by the T1 drive on the neck and head"
     )
     complete, failure = raw["failure"] is None, raw["failure"]
+    # as the crash runs: energy may not grow beyond the drive's work (dampers only take it
+    # out); the tolerance is signals.ENERGY_GROWTH_TOLERANCE of the work (at least 1 J)
+    from crashlab.signals import ENERGY_GROWTH_TOLERANCE
+
+    growth = float(np.max(energy["total"] - energy["total"].iloc[0] - energy["work_in"]))
+    allowed = max(1.0, ENERGY_GROWTH_TOLERANCE * float(np.max(np.abs(energy["work_in"]))))
+    if complete and growth > allowed:
+        complete, failure = False, f"energy grew {growth:.3g} J beyond the drive's work"
     stats = dict(raw["stats"])
     stats["solver_step"] = scenario["solver.step"]
     stats["output_resampling"] = "linear interpolation between solver steps"
