@@ -31,6 +31,7 @@ from crashlab.validation.compare import (
     compare,
     simulation_overrides,
 )
+from crashlab.validation.corridor import corridor_reports
 from crashlab.validation.errors import ValidationError
 
 
@@ -143,6 +144,8 @@ def validate_batch(
                 "crashlab; please report it with this test folder)"
             )
     batch = BatchReport(Path(root), criterion, entries)
+    # the corridor of every folder of repeats, against the runs of its tests
+    batch.corridors, batch.corridor_errors = corridor_reports(Path(root), entries)
     if write:
         write_batch(batch, out if out is not None else DEFAULT_BATCH_OUT)
     return batch

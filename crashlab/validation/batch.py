@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from crashlab.validation.compare import DEFAULT_OUT, Criterion, ValidationReport
+from crashlab.validation.corridor import CorridorReport
 
 DEFAULT_BATCH_OUT = DEFAULT_OUT / "batch"
 
@@ -44,6 +45,9 @@ class BatchReport:
     criterion: Criterion
     entries: list[BatchEntry]
     files: dict[str, Path] = field(default_factory=dict)
+    # corridor folders (crashlab.validation.corridor), and those that could not be built
+    corridors: list[CorridorReport] = field(default_factory=list)
+    corridor_errors: list[str] = field(default_factory=list)
 
     def counts(self) -> dict[str, int]:
         out = {"passed": 0, "failed": 0, "skipped": 0, "error": 0}
