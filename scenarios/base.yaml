@@ -103,6 +103,7 @@ interior:
   backrest_damping: {value: 10 N*m*s/deg, source: "Table 5 (upper seat-lower seat)"}
   headrest_height: {value: 0.80 m, source: "assumed: headrest centre along the backrest from the pivot, level with the head centre of mass"}
   backset: {value: 60 mm, source: "assumed: typical sedan backset (IIHS geometry 'good' below 70 mm)"}
+  headrest_pad_height: {value: 0.20 m, source: "assumed: headrest pad height of a sedan front seat (0.18-0.22 m); the head-headrest contact acts only on it"}
   dashboard_x: {value: 0.45 m, source: "assumed: dashboard/steering-wheel face 0.55 m ahead of the H-point (vehicle-frame x)"}
   airbag_x: {value: -0.06 m, source: "assumed: deployed airbag rear face 0.125 m ahead of the face at design (vehicle-frame x), reached in flexion"}
 
@@ -141,10 +142,28 @@ seatbelt:
 
 contacts:
   # Table 7; all one-sided (push, never pull), Eq. 14 with the smoothing below.
-  head_headrest: {stiffness: {value: 8000 N/m, source: "Table 7"}, damping: {value: 100 N*s/m, source: "Table 7"}}
+  head_headrest:
+    stiffness: {value: 8000 N/m, source: "Table 7"}
+    damping: {value: 100 N*s/m, source: "Table 7"}
+    law: eq14                     # eq14 (Table 7 k and b) | foam (the curve below)
+    # law: foam only. A headrest pad's force-deflection curve, then its last slope: Table 7's
+    # 8 kN/m up to 40 mm, bottoming beyond (a 50 mm pad densifies at about 80% strain).
+    foam_deflection: {value: [0 mm, 40 mm, 50 mm], source: "assumed: Table 7's 8 kN/m over a 50 mm pad that bottoms at 40 mm (used only with law: foam)"}
+    foam_force: {value: [0 N, 320 N, 2320 N], source: "assumed: Table 7's 8 kN/m to 40 mm, then 200 kN/m (bottoming; used only with law: foam)"}
+    foam_damping: {value: 0.5 s/m, source: "assumed: Hunt-Crossley alpha = 3 (1 - e) / (2 v) for restitution e = 0.3 at v = 2 m/s (used only with law: foam)"}
   head_upper_seat: {stiffness: {value: 10000 N/m, source: "Table 7"}, damping: {value: 1000 N*s/m, source: "Table 7"}}
   head_airbag: {stiffness: {value: 8000 N/m, source: "Table 7"}, damping: {value: 10 N*s/m, source: "Table 7"}}
-  head_upper_body: {stiffness: {value: 10000 N/m, source: "Table 7"}, damping: {value: 1000 N*s/m, source: "Table 7"}}
+  head_upper_body:                # chin on chest
+    stiffness: {value: 10000 N/m, source: "Table 7"}
+    damping: {value: 1000 N*s/m, source: "Table 7 (not used by law: foam)"}
+    # Eq. 14 with Table 7's b made the frontal flexion peak a contact spike: the chin closes
+    # at 2.3 m/s and b d' jumps to 1.7 kN within 2 ms (5 mm smoothing), at 1 mm penetration,
+    # while k d is 10 N. The foam law keeps Table 7's k and damps in proportion to the force
+    # (Hunt-Crossley): zero at touch, largest near full compression, never pulling.
+    law: foam
+    foam_deflection: {value: [0 mm, 100 mm], source: "Table 7 (linear, k = 10 kN/m)"}
+    foam_force: {value: [0 N, 1000 N], source: "Table 7 (linear, k = 10 kN/m)"}
+    foam_damping: {value: 0.5 s/m, source: "assumed: Hunt-Crossley alpha = 3 (1 - e) / (2 v) for restitution e = 0.3 at the 2.3 m/s chin closing speed of the 35 km/h frontal case (README)"}
   head_dashboard: {stiffness: {value: 100000 N/m, source: "Table 7"}, damping: {value: 1000 N*s/m, source: "Table 7"}}
   upper_body_dashboard: {stiffness: {value: 100000 N/m, source: "Table 7"}, damping: {value: 1000 N*s/m, source: "Table 7"}}
   lower_body_lower_seat: {stiffness: {value: 10000 N/m, source: "Table 7"}, damping: {value: 1000 N*s/m, source: "Table 7"}}
@@ -155,6 +174,11 @@ contacts:
 
 headrest:
   mode: passive                   # passive (fixed to the backrest) | active (Section 3.4)
+  # guided: the headrest on a guide, pushed by the actuator (Eqs. 10-12, a real actuator);
+  # head_force: F_max on the head itself while Eq. 13 holds (Section 3.4: "the force F_act(t)
+  # that the actuator applies to the head"), reaction on vehicle 1: the paper's idealisation,
+  # an actuator with no mass and no stroke
+  actuator: guided
   sensor_x: {value: -2.40 m, source: "assumed: near the rear bumper (Section 5), 0.25 m inside it"}
   sensor_z: {value: 0.0 m, source: "assumed: at body CG height"}
   sensor_filter_cutoff: {value: 0 Hz, source: "assumed: 0 means no filter, as Eq. 13 compares the raw signal"}

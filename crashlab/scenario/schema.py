@@ -77,8 +77,24 @@ STRING = Field("string")
 _DEG = math.pi / 180.0
 
 
-def _contact() -> dict[str, Field]:
-    return {"stiffness": pos("N/m"), "damping": nonneg("N*s/m")}
+def _contact(law: bool = False) -> dict[str, Field]:
+    """Table 7 stiffness and damping; with ``law``, also the choice of force law (Eq. 14 or
+    a tabulated foam pad, crashlab/model/contact.py) and the foam's curve."""
+    fields = {"stiffness": pos("N/m"), "damping": nonneg("N*s/m")}
+    if law:
+        fields |= {
+            "law": enum(*CONTACT_LAWS),
+            # foam: force-deflection curve F(d), then its last slope (bottoming)
+            "foam_deflection": Field("floats", unit="m", lo=0.0),
+            "foam_force": Field("floats", unit="N", lo=0.0),
+            # foam: Hunt-Crossley damping, f = F(d) (1 + alpha d'), never below zero
+            "foam_damping": nonneg("s/m"),
+        }
+    return fields
+
+
+# Force laws a contact with a ``law`` field can have (crashlab/model/contact.py).
+CONTACT_LAWS = ("eq14", "foam")
 
 
 def _brake() -> dict[str, Field]:
@@ -157,6 +173,8 @@ SCHEMA: dict[str, Any] = {
         "backrest_damping": nonneg("N*m*s/rad"),
         "headrest_height": pos("m"),
         "backset": nonneg("m"),
+        # the head-headrest contact acts on a pad of this height, centred on the headrest
+        "headrest_pad_height": pos("m"),
         "dashboard_x": q("m"),
         "airbag_x": q("m"),
     },
@@ -193,10 +211,10 @@ SCHEMA: dict[str, Any] = {
         "lap_damping": nonneg("N*s/m"),
     },
     "contacts": {
-        "head_headrest": _contact(),
+        "head_headrest": _contact(law=True),
         "head_upper_seat": _contact(),
         "head_airbag": _contact(),
-        "head_upper_body": _contact(),
+        "head_upper_body": _contact(law=True),
         "head_dashboard": _contact(),
         "upper_body_dashboard": _contact(),
         "lower_body_lower_seat": _contact(),
@@ -207,6 +225,9 @@ SCHEMA: dict[str, Any] = {
     },
     "headrest": {
         "mode": enum("passive", "active"),
+        # guided: a headrest on a guide pushed by the actuator (Eqs. 10-12); head_force: F_max
+        # on the head itself (Section 3.4, Eqs. 12-13), reaction on vehicle 1
+        "actuator": enum("guided", "head_force"),
         "sensor_x": q("m"),
         "sensor_z": q("m"),
         "sensor_filter_cutoff": nonneg("Hz"),
@@ -387,9 +408,43 @@ def consistency_problems(
         sled + "pulse_file",
         "must name a CSV file (time, acceleration) when sled.pulse is 'table'",
     )
+    for contact in ("head_headrest", "head_upper_body"):
+        problems.extend(_foam_problems(v, g, f"contacts.{contact}."))
     need(
         v["headrest.force_profile"] != "ramp" or v["headrest.ramp_time"] > 0,
         "headrest.ramp_time",
         "must be positive when headrest.force_profile is 'ramp'",
     )
+    return problems
+
+
+def _foam_problems(
+    v: Mapping[str, Any], g: Mapping[str, str], prefix: str
+) -> list[tuple[str, str]]:
+    """A foam curve must start at (0, 0) (no force jump at touch), have as many forces as
+    deflections, strictly increasing deflections and non-decreasing forces (a pad that gets
+    softer as it is crushed would let the solver find two states for one force)."""
+    if v[prefix + "law"] != "foam":
+        return []
+    d, f = v[prefix + "foam_deflection"], v[prefix + "foam_force"]
+    where_d, where_f = prefix + "foam_deflection", prefix + "foam_force"
+    if len(d) < 2 or len(d) != len(f):
+        return [
+            (
+                where_f,
+                f"expected as many forces as deflections, at least 2 (got {len(f)} forces "
+                f"for {len(d)} deflections: {g[where_d]})",
+            )
+        ]
+    problems = []
+    if d[0] != 0.0 or f[0] != 0.0:
+        problems.append(
+            (where_d, f"the curve must start at 0 deflection with 0 force, got {g[where_d]}")
+        )
+    if any(b <= a for a, b in zip(d[:-1], d[1:], strict=True)):
+        problems.append((where_d, f"deflections must strictly increase, got {g[where_d]}"))
+    if any(b < a for a, b in zip(f[:-1], f[1:], strict=True)) or f[-1] <= 0.0:
+        problems.append(
+            (where_f, f"forces must not decrease and must end above 0, got {g[where_f]}")
+        )
     return problems

@@ -1,0 +1,26 @@
+# crashlab's reproduction set: the paper's model with the paper's idealisations.
+#
+# The default set (scenarios/*.yaml) is the physical reading of the paper: a real actuator
+# that moves a 3 kg headrest on a guide, Eq. 14 with Table 7's head-headrest values. This
+# set takes the paper's idealisations where it states them, and calibrated values where it
+# leaves things open, so that crashlab reproduces the paper's published numbers
+# (`crashlab reproduce --scenarios scenarios/paper`; README, "Reproduction"). Every value that
+# differs from ../base.yaml is here, with its source; scenarios/paper/calibrate.py is the
+# calibration that found the "calibrated:" ones.
+extends: ../base.yaml
+name: paper_base
+description: Reproduction set - the paper's idealisations (head_force actuator, literal Eq. 13) and calibrated open values.
+
+headrest:
+  # Section 3.4: "the force F_act(t) that the actuator applies to the head"; Eq. 13: F_max
+  # while a_x,rear > a_thresh, 0 otherwise. No headrest mass, no guide, no stroke.
+  actuator: {value: head_force, source: "Section 3.4, Eqs. 12-13 (F_act applied to the head): the paper's idealisation"}
+  latch: {value: false, source: "Eq. 13 (the force is on only while the threshold is exceeded)"}
+  trigger_min_duration: {value: 0 ms, source: "Eq. 13 (fires on the first sample above the threshold)"}
+  force: {value: 500 N, source: "calibrated: scenarios/paper/calibrate.py (Section 5 active peaks and reductions)"}
+contacts:
+  head_headrest:
+    law: {value: foam, source: "calibrated: Table 7's linear 8 kN/m meets the head after the pulse (passive peaks 45-55% low); a foam pad's curve with bottoming (scenarios/paper/calibrate.py)"}
+    foam_deflection: {value: [0 mm, 8 mm, 40 mm, 50 mm], source: "calibrated: scenarios/paper/calibrate.py (knee, plateau end, bottoming of a 50 mm pad)"}
+    foam_force: {value: [0 N, 370 N, 600 N, 3000 N], source: "calibrated: scenarios/paper/calibrate.py (Section 4.2 and Section 5 passive peaks)"}
+    foam_damping: {value: 0.5 s/m, source: "assumed: as ../base.yaml (Hunt-Crossley alpha for restitution 0.3 at 2 m/s)"}
