@@ -126,8 +126,14 @@ def reproduce(
     targets_path: str | Path = DEFAULT_TARGETS,
     scenarios_dir: str | Path = DEFAULT_SCENARIOS,
     progress: Callable[[str], None] | None = None,
+    runs: dict[str, RunResult] | None = None,
 ) -> list[Outcome]:
-    """Run every scenario the targets name and evaluate the targets."""
+    """Run every scenario the targets name and evaluate the targets.
+
+    ``scenarios_dir`` is the set: ``scenarios`` (the physical default set) or
+    ``scenarios/paper`` (the reproduction set), each with a file per scenario name. The runs
+    are also put into ``runs`` (by scenario name) when it is given.
+    """
     from crashlab.pipeline import check_complete, simulate
     from crashlab.scenario import load_scenario
 
@@ -141,6 +147,8 @@ def reproduce(
         # errors keep their type (a solver failure stays a SolverError, exit 3) and name the
         # scenario file themselves
         results[name] = check_complete(simulate(load_scenario(path)))
+    if runs is not None:
+        runs.update(results)
     return evaluate(targets, results)
 
 
@@ -161,4 +169,59 @@ def markdown_table(outcomes: list[Outcome]) -> str:
     met = sum(o.met for o in outcomes)
     rows.append("")
     rows.append(f"{met} of {len(outcomes)} targets met.")
+    return "\n".join(rows)
+
+
+# Summary values shown per scenario next to the targets: the head peak and the whiplash
+# criteria (crashlab/criteria.py), with their units.
+CRITERIA = (
+    ("head_acceleration_resultant_peak", "head peak", "m/s^2", "{:.0f}"),
+    ("nic_max", "NIC", "m^2/s^2", "{:.1f}"),
+    ("nkm_max", "Nkm", "", "{:.2f}"),
+)
+
+
+def comparison_tables(sets: dict[str, tuple[list[Outcome], dict[str, RunResult]]]) -> str:
+    """Markdown: every target for several sets side by side, then the head peak, NIC and Nkm
+    of every scenario in each set. ``sets`` maps a set's label to its outcomes and runs."""
+    labels = list(sets)
+    first = sets[labels[0]][0]
+    head = "| target | paper | " + " | ".join(labels) + " | tolerance |"
+    rows = [head, "|---" * (3 + len(labels)) + "|"]
+    for i, outcome in enumerate(first):
+        t = outcome.target
+        cells = []
+        for label in labels:
+            o = sets[label][0][i]
+            mark = "" if o.met else " **no**"
+            cells.append(f"{o.value:.3g}{mark}")
+        rows.append(
+            f"| {t.id} | {t.value:g} {t.unit} | " + " | ".join(cells) + f" | {t.tolerance_text()} |"
+        )
+    rows.append(
+        "| targets met | | "
+        + " | ".join(f"{sum(o.met for o in sets[label][0])} of {len(first)}" for label in labels)
+        + " | |"
+    )
+    names = sorted({name for _, runs in sets.values() for name in runs})
+    rows += [
+        "",
+        "| scenario | "
+        + " | ".join(
+            f"{what} [{unit}] {label}" if unit else f"{what} {label}"
+            for _, what, unit, _ in CRITERIA
+            for label in labels
+        )
+        + " |",
+        "|---" * (1 + len(CRITERIA) * len(labels)) + "|",
+    ]
+    for name in names:
+        cells = []
+        for key, _, _, fmt in CRITERIA:
+            for label in labels:
+                run = sets[label][1].get(name)
+                cells.append(
+                    fmt.format(run.summary[key].value) if run and key in run.summary else ""
+                )
+        rows.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(rows)
