@@ -37,7 +37,9 @@ HERE = Path(__file__).resolve().parent
 SHORT = ("collision.duration=0.30 s", "solver.step=0.5 ms", "output.plots=false")
 KNEE, PLATEAU, BOTTOM = 0.008, 0.040, 0.050  # m: the pad's curve points (50 mm pad)
 BOTTOM_FORCE = 3000.0  # N at 50 mm: bottoming (the last slope continues beyond)
-TARGETS = {t.id: t for t in load_targets(HERE.parents[1] / "validation_data" / "paper_targets.yaml")}
+TARGETS = {
+    t.id: t for t in load_targets(HERE.parents[1] / "validation_data" / "paper_targets.yaml")
+}
 PASSIVE = {
     "rear_33kmh": "rear_head_peak",
     "rear_20kmh_passive": "s5_20_passive_peak",
@@ -78,8 +80,12 @@ def passive_error(x: np.ndarray) -> float:
     peaks = passive_peaks(knee, plateau)
     errors = [math.log(peaks[n] / TARGETS[t].value) for n, t in PASSIVE.items()]
     value = float(np.mean(np.square(errors)))
-    print(f"  knee {knee:6.1f} N, plateau {plateau:6.1f} N: "
-          + ", ".join(f"{peaks[n]:.0f}" for n in PASSIVE) + f"  error {value:.5f}", flush=True)
+    print(
+        f"  knee {knee:6.1f} N, plateau {plateau:6.1f} N: "
+        + ", ".join(f"{peaks[n]:.0f}" for n in PASSIVE)
+        + f"  error {value:.5f}",
+        flush=True,
+    )
     return value
 
 
@@ -104,20 +110,30 @@ def main() -> int:
         passive_error,
         x0=np.array([370.0, 600.0]),
         method="Nelder-Mead",
-        options={"xatol": 5.0, "fatol": 1e-4, "maxfev": 24, "initial_simplex": [
-            [370.0, 600.0], [300.0, 600.0], [370.0, 700.0]]},
+        options={
+            "xatol": 5.0,
+            "fatol": 1e-4,
+            "maxfev": 24,
+            "initial_simplex": [[370.0, 600.0], [300.0, 600.0], [370.0, 700.0]],
+        },
     )
     knee, plateau = (float(v) for v in first.x)
     foam = foam_overrides(knee, plateau)
-    passive = {n: peak(n, foam) for n in ("rear_20kmh_passive", "rear_31kmh_passive",
-                                          "rear_40kmh_passive")}
+    passive = {
+        n: peak(n, foam) for n in ("rear_20kmh_passive", "rear_31kmh_passive", "rear_40kmh_passive")
+    }
     print("stage 2: F_max against the active peaks and reductions (bounded scalar search)")
     second = minimize_scalar(
-        active_error, bounds=(300.0, 800.0), args=(foam, passive), method="bounded",
+        active_error,
+        bounds=(300.0, 800.0),
+        args=(foam, passive),
+        method="bounded",
         options={"xatol": 5.0, "maxiter": 14},
     )
-    print(f"\nknee {knee:.0f} N at 8 mm, plateau {plateau:.0f} N at 40 mm, "
-          f"F_max {second.x:.0f} N ({time.perf_counter() - start:.0f} s)")
+    print(
+        f"\nknee {knee:.0f} N at 8 mm, plateau {plateau:.0f} N at 40 mm, "
+        f"F_max {second.x:.0f} N ({time.perf_counter() - start:.0f} s)"
+    )
     return 0
 
 
