@@ -226,9 +226,7 @@ def upper_neck_loads(
     gravity = np.array([0.0, -p("environment.gravity")])
     # the occupant is one chain rooted at the ground: the head's angle is the sum of the
     # revolute coordinates, and so is its angular acceleration
-    revolute = [
-        i for i, link in enumerate(occ_tree.links) if link.joint == exu.JointType.RevoluteZ
-    ]
+    revolute = [i for i, link in enumerate(occ_tree.links) if link.joint == exu.JointType.RevoluteZ]
     angular_acceleration = occ.q_tt[:, revolute].sum(axis=1)
     head_angle = frames.angle[occ_tree.index["head"]]
     centre = point_position(occ_tree, frames, "head", cabin.head_com)
@@ -236,6 +234,11 @@ def upper_neck_loads(
     force = mass * (head_acceleration - gravity)
     moment = inertia * angular_acceleration + _cross(centre - condyle, force)
     surface_frames = {"vehicle_1": v1_frames, "occupant": frames}
+    if "head_actuator_force" in raw.sensors:
+        # the paper's idealised actuator pushes the head itself (model x, at its centre)
+        actuator = raw.sensors["head_actuator_force"][:steps, 1:3]
+        force -= actuator
+        moment -= _cross(centre - condyle, actuator)
     for load in model.head_loads:
         push = -raw.sensors[load.name][:steps, 1]  # compressive positive
         point = point_position(occ_tree, frames, "head", load.point)
@@ -273,6 +276,20 @@ def _contact_energy(
     return np.where(d <= w, inside, full + beyond)
 
 
+def _on_patch(model: CrashModel, patch, frames: dict) -> np.ndarray:
+    """Whether a bounded contact's point lies on its patch, per step: its slide along the
+    surface from its design foot, as the contact's user function measures it."""
+    surface_tree, point_tree = model.trees[patch.surface_tree], model.trees[patch.point_tree]
+    far = point_position(surface_tree, frames[patch.surface_tree], patch.surface_link, patch.far)
+    foot = point_position(surface_tree, frames[patch.surface_tree], patch.surface_link, patch.foot)
+    point = point_position(point_tree, frames[patch.point_tree], patch.point_link, patch.point)
+    normal = point - far
+    with np.errstate(invalid="ignore", divide="ignore"):  # a blown-up run has NaN
+        slide = _cross(normal, point - foot) / np.linalg.norm(normal, axis=1)
+    low, high = patch.extent
+    return (slide >= low) & (slide <= high)
+
+
 def mechanical_energy(model: CrashModel, raw: RawSolution) -> pd.DataFrame:
     """Energy [J] over the solver's time grid: kinetic, gravitational, joint springs, and the
     elastic energy of contacts, belts and tyres. Their dampers only ever remove energy, so
@@ -287,19 +304,24 @@ def mechanical_energy(model: CrashModel, raw: RawSolution) -> pd.DataFrame:
         "joint_springs": np.zeros(steps),
         "connectors": np.zeros(steps),
     }
+    all_frames = {}
     for name, tree in model.trees.items():
         c = _Coordinates(raw, name, steps)
-        frames = tree_frames(tree, c.q, c.q_t)
+        frames = all_frames[name] = tree_frames(tree, c.q, c.q_t)
         out["kinetic"] += kinetic_energy(tree, frames)
         out["gravity"] += potential_energy(tree, frames, g)
         out["joint_springs"] += joint_spring_energy(tree, c.q)
     for name, law in model.laws.items():
         length = raw.sensors[f"{name}_length"][:steps, 1:]
         if law.kind == "contact":
-            stored = _contact_energy(
-                law.reference - length[:, 0], law.stiffness, law.width, law.smoothing
-            )
-            if law.bounded:  # off its patch the surface is not there: nothing is stored
+            penetration = law.reference - length[:, 0]
+            if law.curve is not None:  # a foam pad: the integral of its curve
+                stored = law.curve.energy(penetration)
+            else:
+                stored = _contact_energy(penetration, law.stiffness, law.width, law.smoothing)
+            if law.patch is not None:  # off its patch the surface is not there
+                stored = np.where(_on_patch(model, law.patch, all_frames), stored, 0.0)
+            elif law.bounded:
                 stored = np.where(raw.sensors[name][:steps, 1] != 0.0, stored, 0.0)
             out["connectors"] += stored
         elif law.kind == "road":

@@ -29,7 +29,7 @@ import exudyn.itemInterface as eii
 import numpy as np
 
 from crashlab.errors import ModelError
-from crashlab.model.contact import contact_force
+from crashlab.model.contact import FoamCurve, contact_force
 from crashlab.model.geometry import CabinGeometry, Plane, VehicleGeometry, rotate
 from crashlab.model.headrest import HeadrestController
 from crashlab.model.pulse import Pulse
@@ -129,7 +129,8 @@ class Surface:
     """A named contact surface: a plane (model frame at design) on a tree's link.
 
     ``extent`` bounds it along its tangent (the normal turned +90 deg), measured from the
-    foot of the point that touches it [m]; None is an unbounded plane.
+    plane's point [m]: a finite patch (the chest, the headrest pad, the seat back); None is an
+    unbounded plane.
     """
 
     tree: str
@@ -177,8 +178,27 @@ class ConnectorLaw:
     width: float = 0.0
     smoothing: str = "none"
     one_sided: bool = True
-    bounded: bool = False  # a surface of finite extent: stores energy only while it pushes
+    bounded: bool = False  # a surface of finite extent: stores energy only on its patch
     bump: tuple[float, float, float] = (0.0, 0.0, 1.0)  # road: (height, start x, length) [m]
+    curve: FoamCurve | None = None  # contact law 'foam': its elastic energy is the curve's
+    patch: Patch | None = None  # bounded contacts: where the patch is, for the bookkeeping
+
+
+@dataclass(frozen=True)
+class Patch:
+    """A bounded contact's geometry, so the energy bookkeeping can tell when the point is on
+    its patch: the point (``point_tree``, ``point_link``, design ``point``), the surface's far
+    point and the point's design foot on ``surface_link`` (model frame), and the patch's
+    ``extent`` along the tangent measured from that foot [m]."""
+
+    surface_tree: str
+    surface_link: str
+    far: np.ndarray
+    foot: np.ndarray
+    point_tree: str
+    point_link: str
+    point: np.ndarray
+    extent: tuple[float, float]
 
 
 @dataclass(frozen=True)
@@ -211,12 +231,28 @@ class CrashModel:
     outputs: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
 
-def contact_user_function(stiffness: float, damping: float, width: float, kind: str):
-    """Exudyn spring-damper force of an Eq. 14 contact (the connector's length is the gap)."""
+ContactLaw = Callable[[float, float], float]  # (penetration [m], rate [m/s]) -> push [N]
+
+
+def eq14_law(stiffness: float, damping: float, width: float, kind: str) -> ContactLaw:
+    """The compressive force of Eq. 14 as a function of penetration and its rate."""
+
+    def law(penetration: float, rate: float) -> float:
+        return contact_force(penetration, rate, stiffness, damping, width, kind)
+
+    return law
+
+
+def contact_user_function(
+    stiffness: float, damping: float, width: float, kind: str, law: ContactLaw | None = None
+):
+    """Exudyn spring-damper force of a contact (the connector's length is the gap): Eq. 14,
+    or ``law`` (a foam pad's curve) when given."""
+    push = law or eq14_law(stiffness, damping, width, kind)
 
     def spring_force(mbs, t, item, deltaL, deltaL_t, k, d, f):  # noqa: N803 (Exudyn's names)
         # deltaL is the gap; the connector force is tension-positive, a contact pushes
-        return -contact_force(-deltaL, -deltaL_t, stiffness, damping, width, kind)
+        return -push(-deltaL, -deltaL_t)
 
     return spring_force
 
@@ -228,10 +264,13 @@ def _bounded_contact_user_function(
     kind: str,
     markers: tuple[int, int, int],
     extent: tuple[float, float],
+    law: ContactLaw | None = None,
 ):
-    """Eq. 14 on a surface patch: only while the point's slide along the surface, measured
+    """A contact on a surface patch: only while the point's slide along the surface, measured
     from its design foot (the tangent is the normal turned +90 deg), lies within ``extent``
-    [m]. An infinite plane would catch the chin behind the chest in extension."""
+    [m]. An infinite plane would catch the chin behind the chest in extension, or the head
+    on the seat back's plane above the seat back."""
+    push = law or eq14_law(stiffness, damping, width, kind)
     far_marker, point_marker, foot_marker = markers
     low, high = extent
     position = exu.OutputVariableType.Position
@@ -249,7 +288,7 @@ def _bounded_contact_user_function(
         slide = ((point[0] - foot[0]) * -ny + (point[1] - foot[1]) * nx) / norm
         if not low <= slide <= high:
             return 0.0
-        return -contact_force(-deltaL, -deltaL_t, stiffness, damping, width, kind)
+        return -push(-deltaL, -deltaL_t)
 
     return spring_force
 
@@ -382,8 +421,10 @@ class Assembly:
         damping: float,
         smoothing_width: float,
         smoothing: str,
+        curve: FoamCurve | None = None,
     ) -> int:
-        """Eq. 14 contact of ``site`` (a point or a sphere) with ``surface``; pushes only.
+        """Eq. 14 contact of ``site`` (a point or a sphere) with ``surface``, or the foam law
+        of ``curve`` when given (stiffness and damping then unused); pushes only.
 
         A contact on the occupant's head is registered as a head load (upper-neck loads).
         """
@@ -402,15 +443,32 @@ class Assembly:
         k, c, width, kind = stiffness, damping, smoothing_width, smoothing
         far_marker = self.marker(surface.tree, surface.link, far)
         point_marker = self.marker(site.tree, site.link, point)
+        push = None if curve is None else curve.contact_force
+        patch = None
         if surface.extent is None:
-            user = contact_user_function(k, c, width, kind)
+            user = contact_user_function(k, c, width, kind, push)
         else:
+            # the extent is measured from the plane's point; the user function measures the
+            # slide from this point's foot
+            tangent = np.array([-plane.normal[1], plane.normal[0]])
+            offset = float(np.dot(foot - plane.point, tangent))
+            extent = (surface.extent[0] - offset, surface.extent[1] - offset)
             foot_marker = self.marker(surface.tree, surface.link, foot)
             user = _bounded_contact_user_function(
-                k, c, width, kind, (far_marker, point_marker, foot_marker), surface.extent
+                k, c, width, kind, (far_marker, point_marker, foot_marker), extent, push
+            )
+            patch = Patch(
+                surface.tree, surface.link, far, foot, site.tree, site.link, point, extent
             )
         law = ConnectorLaw(
-            "contact", k, FAR_DISTANCE + radius, width, kind, bounded=surface.extent is not None
+            "contact",
+            k,
+            FAR_DISTANCE + radius,
+            width,
+            kind,
+            bounded=surface.extent is not None,
+            curve=curve,
+            patch=patch,
         )
         if (site.tree, site.link) == ("occupant", "head"):
             self.head_loads.append(HeadLoad(name, surface.tree, surface.link, far, point))

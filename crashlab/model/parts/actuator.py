@@ -1,9 +1,16 @@
 """Headrest sensor, trigger and actuator (Section 3.4, Eqs. 10-13).
 
 The sensor is near the rear bumper, longitudinal in the vehicle frame; the controller
-(``crashlab.model.headrest``) fires on Eq. 13's threshold. With an active headrest the
-actuator pushes the pad forward along its guide (reaction on the backrest) up to the stroke,
-where an end stop holds it. A passive headrest keeps the sensor and a disabled controller.
+(``crashlab.model.headrest``) fires on Eq. 13's threshold. A passive headrest keeps the sensor
+and a disabled controller. With an active headrest, ``headrest.actuator`` says what the
+command drives:
+
+- ``guided`` (a real actuator): it pushes the 3 kg pad forward along its guide (reaction on
+  the backrest) up to the stroke, where an end stop holds it;
+- ``head_force`` (the paper's idealisation, Section 3.4 and Eqs. 12-13: "the force F_act(t)
+  that the actuator applies to the head"): the command acts on the head itself, at its centre
+  of mass along the horizontal x axis (Eq. 12's 1D equation), with the reaction on vehicle 1's
+  body at the headrest. No mass, no guide, no stroke: the head is pushed wherever it is.
 """
 
 from __future__ import annotations
@@ -21,6 +28,7 @@ from crashlab.model.params import scenario_field
 @dataclass(frozen=True)
 class Params:
     mode: str = scenario_field("headrest.mode")  # passive | active
+    actuator: str = scenario_field("headrest.actuator")  # guided | head_force
     sensor_x: float = scenario_field("headrest.sensor_x")  # from vehicle 1's CG [m]
     sensor_z: float = scenario_field("headrest.sensor_z")  # [m]
     sensor_filter_cutoff: float = scenario_field("headrest.sensor_filter_cutoff")  # [Hz]
@@ -63,8 +71,41 @@ def add(asm: Assembly, params: Params) -> None:
         "sensor_acceleration_x_filtered",
         "headrest_actuator_force",
     )
-    if active:
+    if active and params.actuator == "head_force":
+        _head_force(asm, controller)
+    elif active:
         _actuator(asm, controller, params)
+
+
+def _head_force(asm: Assembly, controller: HeadrestController) -> None:
+    """The commanded force on the head's centre of mass along model x, reaction on vehicle 1
+    at the headrest; its value on the head is recorded (``head_actuator_force``) for the
+    upper-neck loads."""
+    mbs, c = asm.mbs, asm.cabin
+    on_head = asm.marker("occupant", "head", c.head_com)
+    on_vehicle = asm.marker("vehicle_1", "vehicle_1_body", c.headrest_centre)
+
+    def push(mbs, t, load):
+        return [controller.command(t), 0.0, 0.0]
+
+    def react(mbs, t, load):
+        return [-controller.command(t), 0.0, 0.0]
+
+    loads = [
+        mbs.AddLoad(
+            eii.LoadForceVector(
+                markerNumber=marker,
+                loadVector=[0.0, 0.0, 0.0],
+                bodyFixed=False,  # model x: Eq. 12 is the horizontal equation of motion
+                loadVectorUserFunction=user,
+            )
+        )
+        for marker, user in ((on_head, push), (on_vehicle, react))
+    ]
+    asm.add_sensor(
+        "head_actuator_force",
+        eii.SensorLoad(loadNumber=loads[0], storeInternal=True, writeToFile=False),
+    )
 
 
 def _actuator(asm: Assembly, controller: HeadrestController, params: Params) -> None:

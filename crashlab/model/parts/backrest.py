@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import exudyn as exu
+import numpy as np
 
 from crashlab.model.assembly import Assembly, Link, Surface
 from crashlab.model.params import scenario_field
@@ -31,7 +32,12 @@ def add(asm: Assembly, params: Params) -> None:
         payload=[own],
     )
     asm.trees["vehicle_1"].add(backrest, "vehicle_1_body", pivot)
-    asm.add_surface("backrest_face", Surface("vehicle_1", "backrest", c.backrest_face))
+    # the seat back is finite: from its pivot to its top along the backrest axis (the face's
+    # tangent); an unbounded plane would meet the head above the seat back
+    face = c.backrest_face
+    start = float(np.dot(face.point - pivot, c.backrest_axis))
+    extent = (-start, params.length - start)
+    asm.add_surface("backrest_face", Surface("vehicle_1", "backrest", face, extent))
     asm.declare_outputs(
         "backrest", "backrest_pivot_x", "backrest_pivot_z", "backrest_top_x", "backrest_top_z"
     )

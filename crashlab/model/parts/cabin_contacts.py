@@ -1,5 +1,8 @@
 """Occupant-interior contacts of Table 7 (Eq. 14): pairs of a named surface and a named point.
 
+The head-headrest and chin-chest pairs may instead be a foam pad (``contacts.<pair>.law:
+foam``): a tabulated force-deflection curve with bottoming and Hunt-Crossley damping.
+
 Like MJCF's ``<contact><pair>``: the seat, headrest, dashboard, airbag and occupant parts name
 their surfaces and points; this part pairs them, in this order. A pair whose surface no part
 added (the airbag when it is off) is left out. The upper body and the pelvis touch the
@@ -11,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from crashlab.model.assembly import Assembly
+from crashlab.model.contact import FoamCurve
 from crashlab.model.params import scenario_field
 
 # name (contact_<name>), Table 7 pair (Params attribute prefix), surface, point
@@ -58,6 +62,27 @@ class Params:
     lower_body_backrest_damping: float = scenario_field("contacts.lower_body_backrest.damping")
     smoothing: str = scenario_field("contacts.smoothing")  # none | linear | smoothstep
     smoothing_width: float = scenario_field("contacts.smoothing_width")  # [m]
+    # the pairs that may be a foam pad instead of Eq. 14 (crashlab/model/contact.py)
+    head_headrest_law: str = scenario_field("contacts.head_headrest.law")  # eq14 | foam
+    head_headrest_foam_deflection: list = scenario_field("contacts.head_headrest.foam_deflection")
+    head_headrest_foam_force: list = scenario_field("contacts.head_headrest.foam_force")  # [N]
+    head_headrest_foam_damping: float = scenario_field("contacts.head_headrest.foam_damping")
+    head_upper_body_law: str = scenario_field("contacts.head_upper_body.law")  # eq14 | foam
+    head_upper_body_foam_deflection: list = scenario_field(
+        "contacts.head_upper_body.foam_deflection"
+    )  # [m]
+    head_upper_body_foam_force: list = scenario_field("contacts.head_upper_body.foam_force")
+    head_upper_body_foam_damping: float = scenario_field("contacts.head_upper_body.foam_damping")
+
+    def curve(self, pair: str) -> FoamCurve | None:
+        """The foam curve of ``pair`` when its law is 'foam', else None (Eq. 14)."""
+        if getattr(self, f"{pair}_law", "eq14") != "foam":
+            return None
+        return FoamCurve(
+            tuple(getattr(self, f"{pair}_foam_deflection")),
+            tuple(getattr(self, f"{pair}_foam_force")),
+            getattr(self, f"{pair}_foam_damping"),
+        )
 
 
 def add(asm: Assembly, params: Params) -> None:
@@ -73,6 +98,7 @@ def add(asm: Assembly, params: Params) -> None:
             getattr(params, f"{pair}_damping"),
             params.smoothing_width,
             params.smoothing,
+            params.curve(pair),
         )
         names.append(f"contact_{name}")
     asm.declare_outputs("cabin_contacts", *names)

@@ -1,4 +1,5 @@
-"""Headrest pad: rigidly part of the backrest when passive, on its own guide when active.
+"""Headrest pad: rigidly part of the backrest when passive, on its own guide when active
+with a guided actuator (with ``head_force`` the pad stays fixed, the force is on the head).
 
 The pad is at its centre in both modes, so the two differ only by the guide and the actuator
 (the actuator part). The guide is a prismatic joint along the headrest's forward normal with
@@ -20,6 +21,8 @@ HEADREST_INERTIA = 0.01  # kg m^2 about its centre: a 3 kg pad of about 0.2 m x 
 @dataclass(frozen=True)
 class Params:
     mode: str = scenario_field("headrest.mode")  # passive | active
+    actuator: str = scenario_field("headrest.actuator")  # guided: on a guide | head_force
+    pad_height: float = scenario_field("interior.headrest_pad_height")  # [m]
     mass: float = scenario_field("interior.headrest_mass")  # [kg]
     guide_stiffness: float = scenario_field("headrest.guide_stiffness")  # [N/m]
     guide_damping: float = scenario_field("headrest.guide_damping")  # [N s/m]
@@ -27,7 +30,8 @@ class Params:
 
 def add(asm: Assembly, params: Params) -> None:
     c = asm.cabin
-    if params.mode == "active":
+    # only a guided actuator moves the pad; the paper's head_force pushes the head directly
+    if params.mode == "active" and params.actuator == "guided":
         link = "headrest"
         asm.trees["vehicle_1"].add(
             Link(
@@ -45,7 +49,10 @@ def add(asm: Assembly, params: Params) -> None:
         link = "backrest"
         centre = c.headrest_centre - c.backrest_pivot  # in the backrest's joint frame
         asm.attach("vehicle_1", "backrest", params.mass, centre, HEADREST_INERTIA)
-    asm.add_surface("headrest_face", Surface("vehicle_1", link, c.headrest_face))
+    # the pad is finite: the head touches it only within its height, centred on the headrest
+    # (the face's tangent is up), not on the plane above or below it
+    half = 0.5 * params.pad_height
+    asm.add_surface("headrest_face", Surface("vehicle_1", link, c.headrest_face, (-half, half)))
     asm.declare_outputs(
         "headrest",
         "headrest_stroke",
