@@ -53,7 +53,10 @@ def peak(time: np.ndarray, signal: np.ndarray, *, absolute: bool = True) -> tupl
     The sampled maximum is refined by the parabola through it and its two neighbours (uniform
     sampling): a peak between solver steps is otherwise underestimated by up to a few per cent
     at a 2 ms step (benchmarks/). The refinement only moves the value toward the parabola's
-    vertex within one sample either side; at the ends of the record the sample is returned.
+    vertex within one sample either side; at the ends of the record the sample is returned,
+    and so it is at a jump (the idealised head_force actuator switching its force off): there
+    the parabola misses the next samples out by more than half its curvature, and its vertex
+    would overshoot the signal.
     """
     if signal.size == 0:
         return float("nan"), float("nan")
@@ -64,12 +67,26 @@ def peak(time: np.ndarray, signal: np.ndarray, *, absolute: bool = True) -> tupl
         y0, y1, y2 = (float(v) for v in magnitude[i - 1 : i + 2])
         curvature = y0 - 2.0 * y1 + y2
         dt = float(time[i + 1] - time[i - 1]) / 2.0
-        if curvature < 0.0 and abs(time[i + 1] - 2 * time[i] + time[i - 1]) <= 1e-9 * dt:
+        uniform = abs(time[i + 1] - 2 * time[i] + time[i - 1]) <= 1e-9 * dt
+        if curvature < 0.0 and uniform and _smooth_around(magnitude, i, curvature):
             shift = 0.5 * (y0 - y2) / curvature  # in samples, within [-0.5, 0.5]
             top = y1 - 0.25 * (y0 - y2) * shift
             value = top if (not absolute or signal[i] >= 0) else -top
             when = when + shift * dt
     return value, when
+
+
+def _smooth_around(magnitude: np.ndarray, i: int, curvature: float) -> bool:
+    """Whether the parabola through samples i-1, i, i+1 also predicts samples i-2 and i+2
+    (where they exist) to within half its second difference: a smooth peak, not a jump."""
+    y0, y1, y2 = (float(v) for v in magnitude[i - 1 : i + 2])
+    slope = 0.5 * (y2 - y0)
+    for k in (-2, 2):
+        if 0 <= i + k < magnitude.size:
+            predicted = y1 + slope * k + 0.5 * curvature * k * k
+            if abs(predicted - float(magnitude[i + k])) > 0.5 * abs(curvature):
+                return False
+    return True
 
 
 class _Coordinates:

@@ -10,8 +10,7 @@ collision:
 headrest:
   mode: {value: passive, source: "Section 5 (passive headrest)"}
 solver:
-  # Section 5 compares active with passive peaks: the trigger is sampled once per solver step,
-  # so the active runs converge more slowly in the step; 0.25 ms keeps every head peak within
-  # 0.5% of the 0.125 ms run (at 0.5 ms the 31 km/h active peak was 1.4% off), and the passive
-  # twin uses the same step.
-  step: {value: 0.25 ms, source: "calibrated: peak head acceleration within 0.5% of the half-step run (README, Performance)"}
+  # the 0.25 ms of the default set is for the guided actuator's trigger; here every Section 5
+  # head peak is within 0.4% of the 0.25 ms run at 0.5 ms (measured on the 0.3 s impact
+  # phase, README); the peak refinement keeps the head_force switch-off jump as sampled
+  step: {value: 0.5 ms, source: "calibrated: peak head acceleration within 1% of the half-step run (tests/integration/test_paper_set.py)"}

@@ -17,3 +17,7 @@ vehicle_2:
     enabled: {value: true, source: "Section 4.2, Fig. 16 (the model's striker braked)"}
     start_time: {value: 0.2 s, source: "Section 4.2, Fig. 16 (end of the 0.1-0.2 s impact phase)"}
     deceleration: {value: 0.34 g, source: "calibrated: brings the striker from 14.5 km/h after the impact to 5 km/h at 1.0 s (Fig. 16: 5 km/h within 0.8 s of the impact)"}
+solver:
+  # the foam pad's stiff knee needs a finer step than the default set's 2 ms (at 2 ms the peak
+  # is 1.0% below the 1 ms run; at 0.5 ms it is within 0.1% of the 0.25 ms run)
+  step: {value: 0.5 ms, source: "calibrated: peak head acceleration within 1% of the half-step run (tests/integration/test_paper_set.py)"}
