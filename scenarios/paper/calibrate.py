@@ -6,10 +6,14 @@ validation_data/paper_targets.yaml, in two documented stages, with scipy's bound
 
 1. the foam pad (head-headrest, law: foam): the forces at the knee (8 mm) and at the end of the
    plateau (40 mm) of a 50 mm pad, against the four passive rear peaks (Section 4.2: 33 km/h;
-   Section 5: 20, 31, 40 km/h). Nelder-Mead on the mean squared log error of the peaks.
+   Section 5: 20, 31, 40 km/h). Nelder-Mead on the largest deviation in units of each
+   target's tolerance (a minimax: below 1 means every peak within its band). A least-squares
+   fit would not do: the paper's 240 m/s^2 at 31 km/h and 200 at 33 km/h contradict each
+   other, and the squared error settles with 33 km/h just outside its band.
 2. the head_force actuator's F_max, against the three active peaks and the three reductions
-   of Section 5 (log error of the peaks, reductions in units of 10 percentage points), with
-   the stage-1 pad: a bounded scalar search over 300-800 N.
+   of Section 5 (each deviation in units of its tolerance, the reductions' tolerance taken
+   as the issue's 10 percentage points), with the stage-1 pad: the same minimax, by a bounded
+   scalar search over 300-800 N.
 
 Runs are shortened to the impact phase (0.30 s: every passive and active peak lies before
 0.2 s) at 0.5 ms steps; the shipped scenarios keep their own duration and step (their peaks
@@ -21,7 +25,6 @@ repository root (about 5 minutes on one core):
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from pathlib import Path
@@ -73,34 +76,34 @@ def passive_peaks(knee: float, plateau: float) -> dict[str, float]:
     return {name: peak(name, foam_overrides(knee, plateau)) for name in PASSIVE}
 
 
+def band(value: float, target_id: str, tolerance: float | None = None) -> float:
+    """|deviation| in units of the target's tolerance half-width (below 1: within it)."""
+    target = TARGETS[target_id]
+    lo, hi = target.bounds()
+    half = tolerance if tolerance is not None else 0.5 * (hi - lo)
+    return abs(value - target.value) / half
+
+
 def passive_error(x: np.ndarray) -> float:
     knee, plateau = float(x[0]), float(x[1])
     if not 50.0 <= knee <= plateau <= 0.9 * BOTTOM_FORCE:  # a pad that stiffens, below bottoming
         return 1e3
     peaks = passive_peaks(knee, plateau)
-    errors = [math.log(peaks[n] / TARGETS[t].value) for n, t in PASSIVE.items()]
-    value = float(np.mean(np.square(errors)))
-    print(
-        f"  knee {knee:6.1f} N, plateau {plateau:6.1f} N: "
-        + ", ".join(f"{peaks[n]:.0f}" for n in PASSIVE)
-        + f"  error {value:.5f}",
-        flush=True,
-    )
+    value = max(band(peaks[n], t) for n, t in PASSIVE.items())
+    shown = ", ".join(f"{peaks[n]:.0f}" for n in PASSIVE)
+    print(f"  knee {knee:6.1f} N, plateau {plateau:6.1f} N: {shown}  worst {value:.3f}", flush=True)
     return value
 
 
 def active_error(force: float, foam: list[str], passive: dict[str, float]) -> float:
-    terms = []
-    shown = []
+    worst, shown = 0.0, []
     for name, (peak_id, reduction_id, reference) in ACTIVE.items():
         value = peak(name, [*foam, f"headrest.force={force:.1f} N"])
         reduction = 100.0 * (1.0 - value / passive[reference])
-        terms.append(math.log(value / TARGETS[peak_id].value) ** 2)
-        terms.append(((reduction - TARGETS[reduction_id].value) / 10.0) ** 2)
+        worst = max(worst, band(value, peak_id), band(reduction, reduction_id, 10.0))
         shown.append(f"{value:.0f} ({reduction:.0f}%)")
-    error = float(np.mean(terms))
-    print(f"  F_max {force:6.1f} N: " + ", ".join(shown) + f"  error {error:.5f}", flush=True)
-    return error
+    print(f"  F_max {force:6.1f} N: " + ", ".join(shown) + f"  worst {worst:.3f}", flush=True)
+    return worst
 
 
 def main() -> int:
@@ -108,13 +111,13 @@ def main() -> int:
     print("stage 1: the pad's curve against the passive peaks (Nelder-Mead)")
     first = minimize(
         passive_error,
-        x0=np.array([370.0, 600.0]),
+        x0=np.array([350.0, 600.0]),
         method="Nelder-Mead",
         options={
             "xatol": 5.0,
-            "fatol": 1e-4,
-            "maxfev": 24,
-            "initial_simplex": [[370.0, 600.0], [300.0, 600.0], [370.0, 700.0]],
+            "fatol": 1e-3,
+            "maxfev": 14,
+            "initial_simplex": [[350.0, 600.0], [320.0, 600.0], [350.0, 660.0]],
         },
     )
     knee, plateau = (float(v) for v in first.x)
@@ -128,7 +131,7 @@ def main() -> int:
         bounds=(300.0, 800.0),
         args=(foam, passive),
         method="bounded",
-        options={"xatol": 5.0, "maxiter": 14},
+        options={"xatol": 5.0, "maxiter": 10},
     )
     print(
         f"\nknee {knee:.0f} N at 8 mm, plateau {plateau:.0f} N at 40 mm, "
