@@ -15,6 +15,7 @@ import exudyn as exu
 import numpy as np
 
 from crashlab.errors import SolverError
+from crashlab.model.assembly import SETTLING
 from crashlab.model.build import SETTLE_HOLD_STIFFNESS, CrashModel
 from crashlab.model.geometry import rotate
 
@@ -81,10 +82,13 @@ def settle(model: CrashModel, method: str = "static") -> dict[str, np.ndarray]:
         # contacts touching at zero gap have zero stiffness (smoothstep): a small
         # mass-proportional term keeps the first Newton step's Jacobian regular
         settings.staticSolver.stabilizerODE2term = 1.0
+        mbs.variables[SETTLING] = True  # contact patches as unbounded planes while settling
         try:
             ok = mbs.SolveStatic(settings)
         except Exception:  # Exudyn raises its own SolverError after printing
             ok = False
+        finally:
+            mbs.variables[SETTLING] = False
     else:  # dynamic: let it come to rest with the impact solver's integrator
         settings.timeIntegration.endTime = 1.0
         settings.timeIntegration.numberOfSteps = 500

@@ -39,6 +39,9 @@ from crashlab.model.pulse import Pulse
 FAR_DISTANCE = 50.0
 # Penalty that holds the vehicles' x while the occupant settles [N/m].
 SETTLE_HOLD_STIFFNESS = 1.0e8
+# mbs.variables key that is True during the static settle (crashlab.solve.settle): bounded
+# contacts then act as unbounded planes
+SETTLING = "crashlab_settling"
 
 Payload = tuple[float, np.ndarray, float]  # mass [kg], COM in the link frame [m], I_zz [kg m^2]
 
@@ -278,6 +281,11 @@ def _bounded_contact_user_function(
     def spring_force(mbs, t, item, deltaL, deltaL_t, k, d, f):  # noqa: N803 (Exudyn's names)
         if deltaL >= 0.0:  # not touching: skip the marker look-ups
             return 0.0
+        if mbs.variables.get(SETTLING, False):
+            # the static settle: the occupant rests on its patches at design, but Newton's
+            # iterates may stray off them; the unbounded plane brings them back (measured:
+            # the sleds' settle went to a head 34 m below the car with the patches on)
+            return -push(-deltaL, -deltaL_t)
         far = mbs.GetMarkerOutput(far_marker, position)
         point = mbs.GetMarkerOutput(point_marker, position)
         foot = mbs.GetMarkerOutput(foot_marker, position)

@@ -17,10 +17,10 @@ headrest:
   actuator: {value: head_force, source: "Section 3.4, Eqs. 12-13 (F_act applied to the head): the paper's idealisation"}
   latch: {value: false, source: "Eq. 13 (the force is on only while the threshold is exceeded)"}
   trigger_min_duration: {value: 0 ms, source: "Eq. 13 (fires on the first sample above the threshold)"}
-  force: {value: 500 N, source: "calibrated: scenarios/paper/calibrate.py (Section 5 active peaks and reductions)"}
+  force: {value: 540 N, source: "calibrated: scenarios/paper/calibrate.py stage 2 (Section 5 active peaks and reductions, minimax on their bands; 566 N with the stage-1 optimum pad, 540 N with the pad below: README)"}
 contacts:
   head_headrest:
     law: {value: foam, source: "calibrated: Table 7's linear 8 kN/m meets the head after the pulse (passive peaks 45-55% low); a foam pad's curve with bottoming (scenarios/paper/calibrate.py)"}
     foam_deflection: {value: [0 mm, 8 mm, 40 mm, 50 mm], source: "calibrated: scenarios/paper/calibrate.py (knee, plateau end, bottoming of a 50 mm pad)"}
-    foam_force: {value: [0 N, 370 N, 600 N, 3000 N], source: "calibrated: scenarios/paper/calibrate.py (Section 4.2 and Section 5 passive peaks)"}
+    foam_force: {value: [0 N, 350 N, 600 N, 3000 N], source: "calibrated: scenarios/paper/calibrate.py stage 1 (the four passive rear peaks, minimax on their bands: worst 0.77 of a band; its optimum, 356 N and 531 N, is 0.74 but bottoms the pad deeper at 40 km/h, 331 m/s^2 against 292: README)"}
     foam_damping: {value: 0.5 s/m, source: "assumed: as ../base.yaml (Hunt-Crossley alpha for restitution 0.3 at 2 m/s)"}
