@@ -7,6 +7,8 @@ between solver steps (linear: it never invents peaks that the solution does not 
 
 from __future__ import annotations
 
+import math
+
 import exudyn as exu
 import numpy as np
 import pandas as pd
@@ -53,10 +55,11 @@ def peak(time: np.ndarray, signal: np.ndarray, *, absolute: bool = True) -> tupl
     The sampled maximum is refined by the parabola through it and its two neighbours (uniform
     sampling): a peak between solver steps is otherwise underestimated by up to a few per cent
     at a 2 ms step (benchmarks/). The refinement only moves the value toward the parabola's
-    vertex within one sample either side; at the ends of the record the sample is returned,
-    and so it is at a jump (the idealised head_force actuator switching its force off): there
-    the parabola misses the next samples out by more than half its curvature, and its vertex
-    would overshoot the signal.
+    vertex within one sample either side; at the ends of the record the sample is returned.
+    The rise above the sample is capped at half the larger slope of the samples further out
+    (i-2 to i-1, i+1 to i+2; the most a kink, a triangle's tip, can hide between samples): at a
+    jump, such as the idealised head_force actuator switching its force off, the three-point
+    parabola's vertex would otherwise overshoot the signal by a quarter of the jump.
     """
     if signal.size == 0:
         return float("nan"), float("nan")
@@ -68,25 +71,23 @@ def peak(time: np.ndarray, signal: np.ndarray, *, absolute: bool = True) -> tupl
         curvature = y0 - 2.0 * y1 + y2
         dt = float(time[i + 1] - time[i - 1]) / 2.0
         uniform = abs(time[i + 1] - 2 * time[i] + time[i - 1]) <= 1e-9 * dt
-        if curvature < 0.0 and uniform and _smooth_around(magnitude, i, curvature):
+        if curvature < 0.0 and uniform:
             shift = 0.5 * (y0 - y2) / curvature  # in samples, within [-0.5, 0.5]
-            top = y1 - 0.25 * (y0 - y2) * shift
+            top = min(y1 - 0.25 * (y0 - y2) * shift, y1 + 0.5 * _outer_slope(magnitude, i))
             value = top if (not absolute or signal[i] >= 0) else -top
             when = when + shift * dt
     return value, when
 
 
-def _smooth_around(magnitude: np.ndarray, i: int, curvature: float) -> bool:
-    """Whether the parabola through samples i-1, i, i+1 also predicts samples i-2 and i+2
-    (where they exist) to within half its second difference: a smooth peak, not a jump."""
-    y0, y1, y2 = (float(v) for v in magnitude[i - 1 : i + 2])
-    slope = 0.5 * (y2 - y0)
-    for k in (-2, 2):
-        if 0 <= i + k < magnitude.size:
-            predicted = y1 + slope * k + 0.5 * curvature * k * k
-            if abs(predicted - float(magnitude[i + k])) > 0.5 * abs(curvature):
-                return False
-    return True
+def _outer_slope(magnitude: np.ndarray, i: int) -> float:
+    """Largest |difference| of neighbouring samples one further out than i's neighbours
+    (i-2 to i-1 and i+1 to i+2, where they exist); inf when neither exists."""
+    slopes = [
+        abs(float(magnitude[j + 1] - magnitude[j]))
+        for j in (i - 2, i + 1)
+        if 0 <= j and j + 1 < magnitude.size
+    ]
+    return max(slopes) if slopes else math.inf
 
 
 class _Coordinates:

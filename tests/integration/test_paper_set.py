@@ -47,13 +47,18 @@ def test_head_force_is_f_max_exactly_while_the_filtered_sensor_is_above_threshol
     assert np.all(run.result.time_histories["headrest_stroke"].to_numpy() == 0.0)
 
 
-@pytest.mark.parametrize("scenario", ["paper/rear_31kmh_passive", "paper/frontal_35kmh"])
-def test_passive_energy_never_grows_with_the_foam_laws(crash, scenario):
+# the frontal case up to the end of its extension phase (head on the headrest at ~0.34 s)
+FRONTAL = "collision.duration=0.45 s"
+
+
+@pytest.mark.parametrize(
+    "scenario, duration", [("paper/rear_31kmh_passive", IMPACT), ("paper/frontal_35kmh", FRONTAL)]
+)
+def test_passive_energy_never_grows_with_the_foam_laws(crash, scenario, duration):
     # the head-headrest pad (foam, with bottoming) and the chin-chest contact (foam) on
     # finite patches: their elastic energy is the integral of the curve, Hunt-Crossley
     # damping only removes energy, and leaving contact faster than the pad recovers too
-    overrides = (IMPACT,) if "rear" in scenario else ()
-    run = crash(scenario, *overrides)
+    run = crash(scenario, duration)
     assert run.model.p("contacts.head_headrest.law") == "foam"
     assert run.result.time_histories["contact_head_headrest"].max() > 100.0  # it was loaded
     total = mechanical_energy(run.model, run.raw)["total"].to_numpy()
@@ -75,7 +80,7 @@ def test_foam_pad_penetration_stays_on_the_pad(crash):
 CONVERGENCE = [
     ("paper/rear_40kmh_active", IMPACT),
     ("paper/rear_33kmh", IMPACT),
-    ("paper/frontal_35kmh", "collision.duration=0.45 s"),
+    ("paper/frontal_35kmh", FRONTAL),
 ]
 
 
@@ -86,7 +91,10 @@ def test_head_peak_converged_in_the_step(crash, scenario, duration):
     step = load_scenario(SCENARIOS / f"{scenario}.yaml")["solver.step"]
     coarse = crash(scenario, duration).result.summary
     fine = crash(scenario, duration, f"solver.step={step / 2} s").result.summary
-    for key in ("head_acceleration_resultant_peak", "head_acceleration_x_max"):
+    keys = ["head_acceleration_resultant_peak", "head_acceleration_x_max"]
+    if "frontal" in scenario:  # the flexion peak is the frontal case's target too
+        keys.append("head_acceleration_x_min")
+    for key in keys:
         a, b = coarse[key].value, fine[key].value
         # the calibration criterion of every shipped step (base.yaml): within 1 %
         assert abs(a - b) <= 0.01 * abs(b), (key, a, b)

@@ -1,4 +1,5 @@
-"""Peak refinement stays off at a jump (the idealised head_force actuator switching off)."""
+"""Peak refinement does not overshoot at a jump (the idealised head_force actuator switching
+off), and still refines smooth peaks and kinks."""
 
 import numpy as np
 import pytest
@@ -12,7 +13,17 @@ def test_no_overshoot_when_the_signal_jumps_down():
     time = np.arange(20) * 0.25e-3
     signal = np.where(np.arange(20) <= 10, 120.0 + 0.6 * np.arange(20), 63.0)
     value, when = peak(time, signal)
-    assert value == signal[10] and when == time[10]
+    # the rise is capped at half the slope before the jump (0.6 per sample): 0.3 at most
+    assert signal[10] <= value <= signal[10] + 0.3 + 1e-12
+    assert when == pytest.approx(time[10], abs=0.5 * 0.25e-3)
+
+
+def test_triangle_tip_between_samples_is_still_refined():
+    # a kink (a sled pulse's triangle): the tip lies 0.3 samples after a sample
+    time = np.arange(21) * 1e-3
+    signal = 98.0 - 5000.0 * np.abs(time - 0.0103)
+    value, _ = peak(time, signal)
+    assert signal.max() < value <= 98.0 + 1e-9
 
 
 def test_smooth_peak_is_still_refined():
