@@ -55,7 +55,8 @@ def test_stored_energy_is_the_integral_of_the_curve():
     fine = np.linspace(0.0, 0.065, 65001)
     elastic = np.array([CURVE.elastic(x) for x in fine])
     # cumulative trapezoid on a 1 um grid: exact at the grid points for the piecewise-linear
-    # curve (its kinks fall on the grid); between them the quadratic is off by F" h^2 / 8 < 1e-7 J
+    # curve (its kinks fall on the grid); between grid points linear interpolation of the
+    # quadratic energy is off by at most slope * h^2 / 8 = 240 kN/m * 1e-12 m^2 / 8 = 3e-8 J
     integral = np.concatenate(
         [[0.0], np.cumsum(0.5 * (elastic[1:] + elastic[:-1]) * np.diff(fine))]
     )
@@ -77,3 +78,37 @@ def test_stored_energy_is_the_integral_of_the_curve():
 def test_bad_curves_are_refused(deflection, force):
     with pytest.raises(ValueError):
         FoamCurve(deflection, force)
+
+
+@pytest.mark.parametrize(
+    "overrides, field",
+    [
+        (["contacts.head_headrest.foam_force=[0 N, 320 N]"], "contacts.head_headrest.foam_force"),
+        (
+            ["contacts.head_headrest.foam_deflection=[0 mm, 40 mm, 30 mm]"],
+            "contacts.head_headrest.foam_deflection",
+        ),
+        (
+            ["contacts.head_headrest.foam_force=[5 N, 320 N, 2320 N]"],
+            "contacts.head_headrest.foam_deflection",
+        ),
+        (
+            ["contacts.head_headrest.foam_force=[0 N, 320 N, 100 N]"],
+            "contacts.head_headrest.foam_force",
+        ),
+        (
+            ["contacts.head_headrest.foam_force=[0 N, 3 m, 100 N]"],
+            "contacts.head_headrest.foam_force[1]",
+        ),
+    ],
+)
+def test_a_bad_foam_curve_in_a_scenario_names_its_field(overrides, field):
+    from pathlib import Path
+
+    from crashlab.errors import ScenarioError
+    from crashlab.scenario import load_scenario
+
+    base = Path(__file__).resolve().parents[2] / "scenarios" / "base.yaml"
+    with pytest.raises(ScenarioError) as error:
+        load_scenario(base, ["contacts.head_headrest.law=foam", *overrides])
+    assert error.value.field == field
