@@ -223,6 +223,13 @@ SCHEMA: dict[str, Any] = {
         "smoothing": enum("none", "linear", "smoothstep"),
         "smoothing_width": nonneg("m"),
     },
+    "thigh_cushion": {
+        # opt-in part crashlab adds (not in the paper): the thigh on the seat cushion
+        "enabled": BOOL,
+        "forward": pos("m"),
+        "stiffness": pos("N/m"),
+        "damping": nonneg("N*s/m"),
+    },
     "headrest": {
         "mode": enum("passive", "active"),
         # guided: a headrest on a guide pushed by the actuator (Eqs. 10-12); head_force: F_max

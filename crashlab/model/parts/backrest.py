@@ -14,7 +14,7 @@ from crashlab.model.params import scenario_field
 @dataclass(frozen=True)
 class Params:
     mass: float = scenario_field("interior.upper_seat_mass")  # [kg]
-    length: float = scenario_field("interior.backrest_length")  # pivot to top [m]
+    backrest_length: float = scenario_field("interior.backrest_length")  # pivot to top [m]
     inertia: float = scenario_field("interior.backrest_inertia")  # about its COM [kg m^2]
     stiffness: float = scenario_field("interior.backrest_stiffness")  # recline [N m/rad]
     damping: float = scenario_field("interior.backrest_damping")  # [N m s/rad]
@@ -23,7 +23,8 @@ class Params:
 def add(asm: Assembly, params: Params) -> None:
     c = asm.cabin
     pivot = c.backrest_pivot
-    own = (params.mass, 0.5 * params.length * c.backrest_axis, params.inertia)  # from the pivot
+    # its own mass, COM half way up from the pivot, inertia (the headrest may join it)
+    own = (params.mass, 0.5 * params.backrest_length * c.backrest_axis, params.inertia)
     backrest = Link(
         "backrest",
         exu.JointType.RevoluteZ,
@@ -36,7 +37,7 @@ def add(asm: Assembly, params: Params) -> None:
     # tangent); an unbounded plane would meet the head above the seat back
     face = c.backrest_face
     start = float(np.dot(face.point - pivot, c.backrest_axis))
-    extent = (-start, params.length - start)
+    extent = (-start, params.backrest_length - start)
     asm.add_surface("backrest_face", Surface("vehicle_1", "backrest", face, extent))
     asm.declare_outputs(
         "backrest", "backrest_pivot_x", "backrest_pivot_z", "backrest_top_x", "backrest_top_z"
