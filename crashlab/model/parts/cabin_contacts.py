@@ -62,16 +62,19 @@ class Params:
     lower_body_backrest_damping: float = scenario_field("contacts.lower_body_backrest.damping")
     smoothing: str = scenario_field("contacts.smoothing")  # none | linear | smoothstep
     smoothing_width: float = scenario_field("contacts.smoothing_width")  # [m]
-    # the pairs that may be a foam pad instead of Eq. 14 (crashlab/model/contact.py)
-    head_headrest_law: str = scenario_field("contacts.head_headrest.law")  # eq14 | foam
-    head_headrest_foam_deflection: list = scenario_field("contacts.head_headrest.foam_deflection")
-    head_headrest_foam_force: list = scenario_field("contacts.head_headrest.foam_force")  # [N]
+    # the pairs that may be a foam pad instead of Eq. 14 (crashlab/model/contact.py):
+    # law eq14 | foam, the curve's deflections [m] and forces [N], Hunt-Crossley alpha [s/m]
+    head_headrest_law: str = scenario_field("contacts.head_headrest.law")
+    head_headrest_foam_deflection: list[float] = scenario_field(
+        "contacts.head_headrest.foam_deflection"
+    )
+    head_headrest_foam_force: list[float] = scenario_field("contacts.head_headrest.foam_force")
     head_headrest_foam_damping: float = scenario_field("contacts.head_headrest.foam_damping")
-    head_upper_body_law: str = scenario_field("contacts.head_upper_body.law")  # eq14 | foam
-    head_upper_body_foam_deflection: list = scenario_field(
+    head_upper_body_law: str = scenario_field("contacts.head_upper_body.law")
+    head_upper_body_foam_deflection: list[float] = scenario_field(
         "contacts.head_upper_body.foam_deflection"
-    )  # [m]
-    head_upper_body_foam_force: list = scenario_field("contacts.head_upper_body.foam_force")
+    )
+    head_upper_body_foam_force: list[float] = scenario_field("contacts.head_upper_body.foam_force")
     head_upper_body_foam_damping: float = scenario_field("contacts.head_upper_body.foam_damping")
 
     def curve(self, pair: str) -> FoamCurve | None:
