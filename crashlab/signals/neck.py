@@ -49,6 +49,11 @@ def upper_neck_loads(
     force = mass * (head_acceleration - gravity)
     moment = inertia * angular_acceleration + _cross(centre - condyle, force)
     surface_frames = {"vehicle_1": v1_frames, "occupant": frames}
+    if "head_actuator_force" in raw.sensors:
+        # the paper's idealised actuator pushes the head itself (model x, at its centre)
+        actuator = raw.sensors["head_actuator_force"][:steps, 1:3]
+        force -= actuator
+        moment -= _cross(centre - condyle, actuator)
     for load in model.head_loads:
         push = -raw.sensors[load.name][:steps, 1]  # compressive positive
         point = point_position(occ_tree, frames, "head", load.point)

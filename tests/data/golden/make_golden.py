@@ -11,6 +11,11 @@ What it records, from the code at the commit named in ``golden.json``:
   per column, compressed.
 
 ``tests/integration/test_golden.py`` reruns the scenarios and compares to 1e-9 relative.
+
+``python tests/data/golden/make_golden.py SCENARIO ... --why "TEXT"`` re-records only the
+named scenarios' summaries (not the histories) and keeps everything else; ``golden.json``
+then lists, under ``updates``, which scenarios were re-recorded at which commit and why. That
+is for a change of results made on purpose, never to make a failing golden test pass.
 """
 
 from __future__ import annotations
@@ -33,25 +38,49 @@ ROOT = HERE.parents[2]
 HISTORIES = ("rear_33kmh", "frontal_35kmh")
 
 
+def summary_of(path: Path) -> tuple[dict[str, list], object, object]:
+    """The run summary of the scenario at ``path`` (NaN as None), its model and raw solution."""
+    scenario = load_scenario(path)
+    model = build_model(scenario)
+    raw = solve(model)
+    assert raw.complete, raw.failure
+    result = build_result(model, raw)
+    # NaN (no contact, say) goes to JSON as null
+    summary = {
+        key: [None if np.isnan(v.value) else v.value, v.unit] for key, v in result.summary.items()
+    }
+    return summary, model, raw
+
+
+def update(names: list[str], why: str, commit: str) -> None:
+    """Re-record the summaries of ``names`` only, and say so in golden.json."""
+    meta = json.loads((HERE / "golden.json").read_text())
+    for name in names:
+        if name not in meta["summaries"]:
+            raise SystemExit(f"{name}: not a scenario of the golden reference")
+        print(name, flush=True)
+        meta["summaries"][name] = summary_of(ROOT / "scenarios" / f"{name}.yaml")[0]
+    meta.setdefault("updates", []).append({"commit": commit, "scenarios": names, "why": why})
+    (HERE / "golden.json").write_text(json.dumps(meta, indent=1) + "\n")
+
+
 def main() -> None:
     commit = subprocess.run(
         ["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True
     ).stdout.strip()
+    args = sys.argv[1:]
+    if args:
+        if "--why" not in args or args.index("--why") + 1 >= len(args):
+            raise SystemExit('usage: make_golden.py [SCENARIO ... --why "TEXT"]')
+        i = args.index("--why")
+        update(args[:i] + args[i + 2 :], args[i + 1], commit)
+        return
     summaries: dict[str, dict[str, list]] = {}
     for path in sorted((ROOT / "scenarios").glob("*.yaml")):
         if path.stem == "base":
             continue
         print(path.stem, flush=True)
-        scenario = load_scenario(path)
-        model = build_model(scenario)
-        raw = solve(model)
-        assert raw.complete, raw.failure
-        result = build_result(model, raw)
-        # NaN (no contact, say) goes to JSON as null
-        summaries[path.stem] = {
-            key: [None if np.isnan(v.value) else v.value, v.unit]
-            for key, v in result.summary.items()
-        }
+        summaries[path.stem], model, raw = summary_of(path)
         if path.stem in HISTORIES:
             histories = solver_histories(model, raw)[0]
             energy = mechanical_energy(model, raw)
