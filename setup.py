@@ -22,9 +22,16 @@ setup(
     package_dir=SHIPPED,
     package_data={
         "crashlab": ["py.typed", "export/vendor/uplot/*"],
-        "crashlab._shipped.scenarios": ["*.yaml"],
+        # the default set, the reproduction set (paper/) and the NBDL T1 motions (nbdl/)
+        "crashlab._shipped.scenarios": ["*.yaml", "paper/*.yaml", "nbdl/*.csv", "nbdl/*.md"],
         "crashlab._shipped.scenarios.pulses": ["*.csv"],
         "crashlab._shipped.studies": ["*.yaml"],
-        "crashlab._shipped.validation_data": ["*.yaml"],
+        # the paper's targets and the NBDL 15 g volunteer tests (one folder per subject)
+        "crashlab._shipped.validation_data": [
+            "*.yaml",
+            "nbdl_15g/*.yaml",
+            "nbdl_15g/*.md",
+            "nbdl_15g/subject_*/*",
+        ],
     },
 )
