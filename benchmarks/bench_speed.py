@@ -272,7 +272,7 @@ def write_test(folder: Path, run, overrides: list[str]) -> Path:
 
 def section_validate(tmp: Path, repeat: int) -> None:
     import crashlab
-    from crashlab.validation import validate
+    from crashlab.validation_pipeline import validate
 
     print()
     print("=" * 90)

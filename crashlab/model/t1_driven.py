@@ -26,7 +26,13 @@ import pandas as pd
 
 from crashlab.errors import ModelError, SolverError
 from crashlab.model.assembly import Assembly, Tree
-from crashlab.model.geometry import CabinGeometry, cabin_geometry, vehicle_geometry
+from crashlab.model.geometry import (
+    CabinDimensions,
+    CabinGeometry,
+    VehicleDimensions,
+    cabin_geometry,
+    vehicle_geometry,
+)
 from crashlab.model.kinematics import (
     joint_spring_energy,
     kinetic_energy,
@@ -68,11 +74,10 @@ def build_t1_model(scenario) -> T1Model:
     p = scenario.__getitem__
     params = from_scenario(t1_drive.Params, scenario)
     motion = read_t1_motion(p, p("collision.duration"))
-    cabin = cabin_geometry(p)
+    cabin = cabin_geometry(from_scenario(CabinDimensions, scenario))
     # the Assembly's vehicle arguments are unused here (no vehicle parts)
-    asm = Assembly(
-        scenario, vehicle_geometry(p), cabin, cabin, np.zeros(2), p("environment.gravity")
-    )
+    vehicle = vehicle_geometry(from_scenario(VehicleDimensions, scenario))
+    asm = Assembly(scenario, vehicle, cabin, cabin, np.zeros(2), p("environment.gravity"))
     asm.params["t1_drive"] = params
     tree = t1_drive.add_bodies(asm, params)
     drive = t1_drive.add_drive(asm, params, motion)

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from crashlab.validation import validate_batch
+from crashlab.validation_pipeline import validate_batch
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "validation_data" / "nbdl_15g"
