@@ -508,7 +508,10 @@ def write_visuals(result: RunResult, out_dir: str | os.PathLike[str]) -> list[Pa
         if vector in ("svg", "pdf"):
             written += [p.with_suffix(f".{vector}") for p in written if p.suffix == ".png"]
     movie = None
-    if want["animation"] and result.time_histories.shape[0] > 1:
+    # a T1-driven run (neck and head on a measured T1 motion) has no vehicle, seat or
+    # restraint to draw: its figures and page, no animation
+    drawable = result.scenario["collision.type"] != "t1_driven"
+    if want["animation"] and drawable and result.time_histories.shape[0] > 1:
         from crashlab.export.animation import write_run_animation
 
         movie = write_run_animation(result, out)

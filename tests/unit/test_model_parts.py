@@ -22,6 +22,12 @@ from crashcases import ADDED_SINCE_GOLDEN, solve_case  # noqa: E402
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 # Read outside the model: by the solver, the signals and criteria, the export.
 NOT_MODEL = ("solver.", "settle.", "output.", "criteria.", "collision.duration")
+# The description of a T1-driven run's measured motion file (columns, units, signs, input
+# kind): read by crashlab.model.t1_motion as input data, not as part parameters.
+T1_MOTION_FILE = tuple(
+    f"t1.{k}"
+    for k in ("motion_file", "subject", "time_column", "time_unit", "sled_x_column", "sled_x_unit")
+) + tuple(f"t1.{a}_{k}" for a in ("x", "z", "rotation") for k in ("column", "input", "unit", "sign"))
 
 
 def _attribute_of_each_field() -> dict[str, set[str]]:
@@ -32,16 +38,20 @@ def _attribute_of_each_field() -> dict[str, set[str]]:
     for cls in (World, VehicleDimensions, CabinDimensions):
         for attribute, path in field_paths(cls).items():
             owners[path].add(f"{cls.__name__}.{attribute}")
-    for parts in PARTS.values():
-        for part in parts:
-            for attribute, path in field_paths(part.module.Params, part.names).items():
-                owners[path].add(f"{part.module.__name__.rsplit('.', 1)[1]}.{attribute}")
+    from crashlab.model.parts import t1_drive
+
+    # the vehicle collision types' parts, and the T1 drive of a t1_driven run (built by
+    # crashlab.model.t1_driven from the occupant's neck and head on that part)
+    modules = [(part.module, part.names) for parts in PARTS.values() for part in parts]
+    for module, names in [*modules, (t1_drive, {})]:
+        for attribute, path in field_paths(module.Params, names).items():
+            owners[path].add(f"{module.__name__.rsplit('.', 1)[1]}.{attribute}")
     return owners
 
 
 def test_every_model_field_is_one_part_attribute():
     owners = _attribute_of_each_field()
-    model_fields = [p for p in FIELDS if not p.startswith(NOT_MODEL)]
+    model_fields = [p for p in FIELDS if not p.startswith(NOT_MODEL) and p not in T1_MOTION_FILE]
     unread = [p for p in model_fields if p not in owners]
     assert not unread, f"scenario fields no part reads: {unread}"
     unknown = [p for p in owners if p not in FIELDS]

@@ -32,9 +32,13 @@ def _lower_body_pitch_deg(run) -> np.ndarray:
 
 
 def test_off_by_default_adds_nothing():
-    """Off in every shipped scenario (the golden data were recorded without it)."""
+    """Off in every shipped vehicle scenario (the golden data were recorded without it); a
+    T1-driven run has no seat and is built without these parts."""
     for path in sorted(p for p in SCENARIOS.glob("*.yaml") if p.stem != "base"):
-        model = build_model(load_scenario(path))
+        scenario = load_scenario(path)
+        if scenario["collision.type"] == "t1_driven":
+            continue
+        model = build_model(scenario)
         assert model.params["thigh_cushion"].enabled is False, path.name
         assert "contact_thigh_cushion" not in model.connectors
 
