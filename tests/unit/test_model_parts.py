@@ -27,7 +27,9 @@ NOT_MODEL = ("solver.", "settle.", "output.", "criteria.", "collision.duration")
 T1_MOTION_FILE = tuple(
     f"t1.{k}"
     for k in ("motion_file", "subject", "time_column", "time_unit", "sled_x_column", "sled_x_unit")
-) + tuple(f"t1.{a}_{k}" for a in ("x", "z", "rotation") for k in ("column", "input", "unit", "sign"))
+) + tuple(
+    f"t1.{a}_{k}" for a in ("x", "z", "rotation") for k in ("column", "input", "unit", "sign")
+)
 
 
 def _attribute_of_each_field() -> dict[str, set[str]]:
