@@ -75,6 +75,7 @@ def validate(
     report = compare(
         test, result, criterion=criterion, sample_rate=rate, window=window, overrides=applied
     )
+    report.video = test.video  # drawn over by the report (crashlab.report.video)
     if write:
         report.files = write_report(report, out)
     return report

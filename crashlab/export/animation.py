@@ -640,38 +640,8 @@ class Animator:
         panel = self.panels[id(ax)]
         sub = image.crop(panel.box)
         draw = ImageDraw.Draw(sub, "RGBA")
-        edge, body = _rgba(COLOURS["body_edge"]), _rgba(COLOURS["body"], 0.9)
+        draw_cabin_pixels(draw, panel.px, panel.scale(), scene, i)
         fired = scene.value("headrest_actuator_force", i) > 0
-        for name, pad in scene.pads.items():
-            colour = pad.colour
-            if name == "headrest" and fired:
-                colour = COLOURS["headrest_active"]
-            if pad.dotted:
-                _dotted(draw, panel.px(pad.plane(i)), _rgba(colour))
-            alpha = 0.6 if name == "airbag" else 0.9
-            draw.polygon(panel.px(scene.pad_outline(name, i)), fill=_rgba(colour, alpha),
-                         outline=_rgba("k"))  # fmt: skip
-        guide = scene.stroke_guide(i)
-        if guide is not None:
-            g = panel.px(guide)
-            draw.line(g, fill=_rgba(COLOURS["headrest_active"]), width=3)
-            for x, y in g:
-                draw.line([(x, y - 5), (x, y + 5)], fill=_rgba(COLOURS["headrest_active"]),
-                          width=2)  # fmt: skip
-        draw.polygon(panel.px(scene.pelvis_outline(i)), fill=body, outline=edge)
-        draw.polygon(panel.px(scene.torso_outline(i)), fill=body, outline=edge)
-        patch = panel.px(scene.chest_patch(i))
-        _dotted(draw, patch, edge, dash=3.0)
-        draw.line(panel.px(scene.belt(i)), fill=_rgba(COLOURS["belt"]), width=4, joint="curve")
-        draw.line(panel.px(scene.neck(i)), fill=edge, width=6, joint="curve")
-        centre = scene.head_centre(i)
-        ((cx, cy),) = panel.px(centre[None, :])
-        r = scene.cabin.head_radius * panel.scale()
-        draw.ellipse([cx - r, cy - r, cx + r, cy + r], fill=body, outline=edge, width=2)
-        chin = scene.chin(i)
-        draw.line(panel.px(np.array([centre, chin])), fill=edge, width=2)
-        for x, y in panel.px(np.vstack([scene.contact_points(i), chin[None, :]])):
-            draw.ellipse([x - 2.5, y - 2.5, x + 2.5, y + 2.5], fill=_rgba("k"))
         lines = []
         for column, label in (
             ("contact_head_headrest", "head–headrest"),
@@ -731,6 +701,60 @@ class Animator:
         panel = self.panels[id(ax)]
         rel = np.array(panel.px(xz))
         return rel + np.array(panel.box[:2])
+
+
+def draw_cabin_pixels(
+    draw: Any,
+    px: Callable[[np.ndarray], list[tuple[float, float]]],
+    scale: float,
+    scene: Scene,
+    i: int,
+    *,
+    outline_only: bool = False,
+) -> None:
+    """Seat, interior and occupant of frame ``i`` onto a Pillow ``ImageDraw`` (RGBA).
+
+    ``px`` maps vehicle-1-frame points (N, 2) [m] to pixels, ``scale`` is pixels per metre.
+    ``outline_only`` draws every part as a coloured outline, no fill, so that what is under
+    it (a test's camera frame) stays visible.
+    """
+    edge = _rgba(COLOURS["body_edge"])
+    body = None if outline_only else _rgba(COLOURS["body"], 0.9)
+    width = 2 if outline_only else 1
+    fired = scene.value("headrest_actuator_force", i) > 0
+    for name, pad in scene.pads.items():
+        colour = pad.colour
+        if name == "headrest" and fired:
+            colour = COLOURS["headrest_active"]
+        if pad.dotted:
+            _dotted(draw, px(pad.plane(i)), _rgba(colour))
+        alpha = 0.6 if name == "airbag" else 0.9
+        if outline_only:
+            draw.polygon(px(scene.pad_outline(name, i)), outline=_rgba(colour), width=width)
+        else:
+            draw.polygon(px(scene.pad_outline(name, i)), fill=_rgba(colour, alpha),
+                         outline=_rgba("k"))  # fmt: skip
+    guide = scene.stroke_guide(i)
+    if guide is not None:
+        g = px(guide)
+        draw.line(g, fill=_rgba(COLOURS["headrest_active"]), width=3)
+        for x, y in g:
+            draw.line([(x, y - 5), (x, y + 5)], fill=_rgba(COLOURS["headrest_active"]),
+                      width=2)  # fmt: skip
+    draw.polygon(px(scene.pelvis_outline(i)), fill=body, outline=edge, width=width)
+    draw.polygon(px(scene.torso_outline(i)), fill=body, outline=edge, width=width)
+    patch = px(scene.chest_patch(i))
+    _dotted(draw, patch, edge, dash=3.0)
+    draw.line(px(scene.belt(i)), fill=_rgba(COLOURS["belt"]), width=4, joint="curve")
+    draw.line(px(scene.neck(i)), fill=edge, width=6, joint="curve")
+    centre = scene.head_centre(i)
+    ((cx, cy),) = px(centre[None, :])
+    r = scene.cabin.head_radius * abs(scale)
+    draw.ellipse([cx - r, cy - r, cx + r, cy + r], fill=body, outline=edge, width=2)
+    chin = scene.chin(i)
+    draw.line(px(np.array([centre, chin])), fill=edge, width=2)
+    for x, y in px(np.vstack([scene.contact_points(i), chin[None, :]])):
+        draw.ellipse([x - 2.5, y - 2.5, x + 2.5, y + 2.5], fill=_rgba("k"))
 
 
 # --------------------------------------------------------------------------------------------

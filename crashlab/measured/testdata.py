@@ -67,6 +67,7 @@ import numpy as np
 
 from crashlab.errors import MeasuredDataError, ScenarioError
 from crashlab.measured import csvcurves, isomme
+from crashlab.measured.video import VideoSpec, read_video_spec
 from crashlab.scenario.loader import Override
 from crashlab.scenario.units import parse_quantity
 from crashlab.scenario.yamlsafe import YamlProblem, read_yaml_file, short_repr
@@ -150,6 +151,7 @@ class MeasuredTest:
     overrides: list[str]
     metadata_file: Path
     meta: dict  # everything else in the metadata file
+    video: VideoSpec | None = None  # the optional ``video:`` section (crashlab.measured.video)
 
 
 # ------------------------------------------------------------------------------ units
@@ -680,6 +682,7 @@ def load_test(folder: str | os.PathLike[str]) -> MeasuredTest:
                 f"scenario file not found: {scenario}", file=meta_file, field="scenario"
             )
     time_zero = _time_zero(data.pop("time_zero", None), meta_file)
+    video = read_video_spec(data.pop("video", None), base, meta_file)
     overrides = data.pop("overrides", [])
     if not isinstance(overrides, list) or not all(
         isinstance(o, str) and "=" in o for o in overrides
@@ -743,6 +746,7 @@ def load_test(folder: str | os.PathLike[str]) -> MeasuredTest:
         overrides=list(overrides),
         metadata_file=meta_file,
         meta=data,
+        video=video,
     )
 
 

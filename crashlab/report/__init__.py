@@ -1,7 +1,8 @@
 """Report folders of a validation and of a batch of validations.
 
 A validation folder holds ``report.html`` (self-contained), ``report.xlsx``, one overlay PNG per
-channel (``overlay_<channel>.png``), ``validation.json`` (metrics and choices, machine-readable)
+channel (``overlay_<channel>.png``), ``video_overlay.mp4`` where the test has a ``video:``
+section (crashlab.report.video), ``validation.json`` (metrics and choices, machine-readable)
 and ``run.json`` (the simulated run, as ``crashlab run`` writes it; it also marks the folder as
 crashlab's, so a later validation may replace it). A batch folder holds ``index.html``,
 ``summary.xlsx``, ``batch.json``, ``run.json`` and one validation folder per test.
@@ -82,7 +83,13 @@ def write_report_files(report: ValidationReport, folder: Path) -> dict[str, Path
     for quantity, png in images.items():
         files[f"overlay {quantity}"] = write_png(png, folder / overlay_file(quantity))
     files["xlsx"] = write_report_xlsx(report, folder / XLSX_FILE)
-    files["html"] = atomic_write_text(folder / HTML_FILE, report_html(report, images))
+    video = None
+    if report.video is not None and report.result is not None:
+        from crashlab.report.video import write_video_overlay
+
+        video = write_video_overlay(report.video, report.result, report.sim_zero, folder)
+        files["video overlay"] = video
+    files["html"] = atomic_write_text(folder / HTML_FILE, report_html(report, images, video))
     text = json.dumps(report_info(report), indent=2, allow_nan=False) + "\n"
     files["json"] = atomic_write_text(folder / JSON_FILE, text)
     names = sorted(p.name for p in files.values())

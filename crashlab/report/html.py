@@ -11,6 +11,7 @@ import base64
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from html import escape
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import crashlab
@@ -42,6 +43,7 @@ METRIC_COLUMNS: tuple[tuple[str, str], ...] = (
     ("peak_error_percent", "peak error [%]"),
     ("peak_time_error", "peak time error [s]"),
 )
+MAX_EMBEDDED_VIDEO = 20_000_000  # [bytes] of video embedded in a report; larger is linked
 ISO_COLUMNS = ("corridor", "phase", "magnitude", "slope", "overall", "grade")
 
 
@@ -83,8 +85,12 @@ def image(png: bytes, alt: str) -> str:
     return f'<img alt="{escape(alt)}" src="data:image/png;base64,{data}">'
 
 
-def report_html(report: ValidationReport, images: Mapping[str, bytes]) -> str:
-    """One validation as a self-contained page; ``images`` maps channel -> overlay PNG."""
+def report_html(
+    report: ValidationReport, images: Mapping[str, bytes], video: Path | None = None
+) -> str:
+    """One validation as a self-contained page; ``images`` maps channel -> overlay PNG,
+    ``video`` is the simulation-over-the-test's-frames file (embedded up to
+    :data:`MAX_EMBEDDED_VIDEO` bytes, linked beyond)."""
     r = report
     head = f"<h1>Validation: {escape(r.scenario_name)} against {escape(r.test_name)}</h1>" + table(
         ["", ""],
@@ -129,9 +135,34 @@ def report_html(report: ValidationReport, images: Mapping[str, bytes]) -> str:
     plots = "<h2>Overlays</h2>" + "".join(
         f"<h3>{escape(q)}</h3>{image(png, q)}" for q, png in images.items()
     )
+    film = video_html(video, r.sim_zero) if video is not None else ""
     return page(
-        f"crashlab validation {r.test_name}", head + metrics + iso + notes_html + plots + choices
+        f"crashlab validation {r.test_name}",
+        head + metrics + iso + notes_html + plots + film + choices,
     )
+
+
+def video_html(video: Path, sim_zero: float) -> str:
+    """The video overlay section: the file embedded as a data URI (the page stays one file),
+    or a link next to the page when it is too large to embed."""
+    name = escape(video.name)
+    caption = (
+        f'<p class="small">The simulation (outlines) over the test\'s frames, at simulation '
+        f"time = frame time + {1e3 * sim_zero:.3f} ms (the comparison's time zero). File: "
+        f'<a href="{name}">{name}</a></p>'
+    )
+    size = video.stat().st_size
+    if size > MAX_EMBEDDED_VIDEO:
+        return f"<h2>Simulation over the test video</h2>{caption}"
+    data = base64.b64encode(video.read_bytes()).decode("ascii")
+    if video.suffix == ".gif":
+        media = f'<img alt="video overlay" src="data:image/gif;base64,{data}">'
+    else:
+        media = (
+            '<video controls loop muted playsinline style="max-width:100%" '
+            f'src="data:video/mp4;base64,{data}"></video>'
+        )
+    return f"<h2>Simulation over the test video</h2>{media}{caption}"
 
 
 def index_html(batch: BatchReport, links: Mapping[str, str]) -> str:

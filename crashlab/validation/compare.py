@@ -191,6 +191,7 @@ class ValidationReport:
     choices: dict[str, str]
     result: RunResult | None = field(default=None, repr=False)
     files: dict[str, Path] = field(default_factory=dict)
+    video: Any = field(default=None, repr=False)  # the test's VideoSpec (crashlab.measured.video)
 
     def metrics_frame(self) -> pd.DataFrame:
         """One row per channel: deviation metrics, ISO/TS 18571 sub-scores, filter."""
