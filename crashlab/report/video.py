@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from crashlab.errors import MeasuredDataError
 from crashlab.export.animation import (
     Scene,
     _write_gif,
@@ -82,8 +83,14 @@ def _test_frames(spec: VideoSpec) -> Iterator[Any]:
 
     if spec.images:
         for path in spec.images:
-            with Image.open(path) as im:
-                yield im.convert("RGB")
+            try:
+                with Image.open(path) as im:
+                    frame = im.convert("RGB")
+            except (OSError, ValueError) as exc:  # a frame truncated or changed since loading
+                raise MeasuredDataError(
+                    f"cannot read image {path.name}: {exc}", file=path, field="video.frames"
+                ) from None
+            yield frame
         return
     import imageio_ffmpeg
 

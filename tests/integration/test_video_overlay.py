@@ -1,0 +1,190 @@
+"""``crashlab validate`` drawing the simulation over a test's camera frames (video_overlay.mp4).
+
+No crash film is shipped, so the test "films" a crashlab run itself: 30 frames of 330 x 250 px
+at 200 frames/s, each a grey picture with a red disc of the head's contact radius at the pixel
+where the simulated head centre is at that frame's time, through a known calibration (2.5 mm
+per pixel, the vehicle-1 origin at pixel (0, 330), mirrored: the camera on the other side).
+validate() simulates the same scenario again (deterministic) and draws its outlines over the
+frames; decoding the MP4, the drawn head circle must sit on the filmed head at several times.
+A wrong time zero, scale, sign or reference would move it off by more than the tolerance.
+"""
+
+from __future__ import annotations
+
+import base64
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from PIL import Image, ImageDraw
+
+import crashlab
+from crashlab.result import RunResult
+from crashlab.validation_pipeline import validate
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENARIO = ROOT / "scenarios" / "rear_33kmh.yaml"
+OVERRIDES = ["collision.duration=0.3 s"]
+SIZE = (330, 250)  # [px] not a multiple of 16: the overlay pads, it must not scale
+MPP = 0.0025  # [m/px]
+ORIGIN_PIXEL = (0.0, 330.0)  # where the vehicle-1 origin is (outside the picture)
+FPS = 200.0  # [Hz]
+START = -0.020  # [s] first frame, test time (0 = first vehicle contact)
+N_FRAMES = 30
+EDGE = np.array([31, 78, 121])  # the animation's body-edge colour (COLOURS["body_edge"])
+
+
+@pytest.fixture(scope="module")
+def run() -> RunResult:
+    sc = crashlab.load_scenario(SCENARIO, ["output.sample_rate=10000 Hz", *OVERRIDES])
+    result = crashlab.simulate(sc)
+    assert result.complete, result.failure
+    return result
+
+
+def head_pixel(run: RunResult, t_test: float) -> tuple[float, float]:
+    """The simulated head centre at test time ``t_test`` through the calibration (mirrored:
+    +x to the image's left), computed here independently of crashlab.report.video."""
+    th = run.time_histories
+    t = t_test + run.events["first_contact_time"]
+    x = np.interp(t, th["time"], th["head_cg_x"])
+    z = np.interp(t, th["time"], th["head_cg_z"])
+    return ORIGIN_PIXEL[0] - x / MPP, ORIGIN_PIXEL[1] - z / MPP
+
+
+def write_test(folder: Path, run: RunResult, video: dict | None) -> Path:
+    folder.mkdir(parents=True)
+    th = run.time_histories
+    t = th["time"].to_numpy() - run.events["first_contact_time"]
+    np.savetxt(folder / "curves.csv", np.column_stack([t * 1e3, th["head_acceleration_x"]]),
+               delimiter=",", header="t_ms,ax", comments="")  # fmt: skip
+    meta = {
+        "scenario": str(SCENARIO),
+        "source": "crashlab run of rear_33kmh filmed by the test",
+        "overrides": OVERRIDES,
+        "channels": {"head_acceleration_x": {"file": "curves.csv", "column": "ax",
+                                             "time_column": "t_ms", "time_unit": "ms",
+                                             "unit": "m/s^2"}},
+    }  # fmt: skip
+    if video is not None:
+        meta["video"] = video
+    (folder / "test.yaml").write_text(yaml.safe_dump(meta))
+    return folder
+
+
+def film(folder: Path, run: RunResult) -> list[tuple[float, float]]:
+    """The frames frames/f000.png ...; returns the head's pixel in each."""
+    radius = float(run.scenario["occupant.head_radius"]) / MPP
+    (folder / "frames").mkdir()
+    heads = []
+    for k in range(N_FRAMES):
+        c, r = head_pixel(run, START + k / FPS)
+        image = Image.new("RGB", SIZE, (190, 190, 190))
+        ImageDraw.Draw(image).ellipse([c - radius, r - radius, c + radius, r + radius],
+                                      fill=(220, 40, 40))  # fmt: skip
+        image.save(folder / "frames" / f"f{k:03d}.png")
+        heads.append((c, r))
+    return heads
+
+
+VIDEO = {
+    "frames": "frames",
+    "start_time": f"{START * 1e3:g} ms",
+    "frame_rate": f"{FPS:g} Hz",
+    "calibration": {
+        "reference_points": {"a": [10, 10], "b": [10, 210], "distance": f"{200 * MPP} m"},
+        "reference": "origin",
+        "reference_pixel": list(ORIGIN_PIXEL),
+        "mirrored": True,
+    },
+}
+
+
+def decode(path: Path) -> list[np.ndarray]:
+    import imageio_ffmpeg
+
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta = next(reader)
+    w, h = meta["size"]
+    frames = [np.frombuffer(b, np.uint8).reshape(h, w, 3) for b in reader]
+    return frames
+
+
+def drawn_head(frame: np.ndarray, near: tuple[float, float], radius: float) -> np.ndarray:
+    """Centre of the edge-coloured circle of ``radius`` [px] within 12 px of ``near``: the
+    candidate centre whose ring has the most body-edge-coloured pixels."""
+    angles = np.linspace(0, 2 * np.pi, 90, endpoint=False)
+    edge = np.linalg.norm(frame.astype(float) - EDGE, axis=2) < 60  # H.264 shifts colours
+    best, best_score = None, -1.0
+    for dc in range(-12, 13):
+        for dr in range(-12, 13):
+            c, r = near[0] + dc, near[1] + dr
+            cols = np.clip(np.round(c + radius * np.cos(angles)).astype(int), 0, frame.shape[1] - 1)
+            rows = np.clip(np.round(r + radius * np.sin(angles)).astype(int), 0, frame.shape[0] - 1)
+            score = edge[rows, cols].mean()
+            if score > best_score:
+                best, best_score = np.array([c, r]), score
+    assert best_score > 0.6, f"no drawn head circle near {near} (best ring {best_score:.2f})"
+    return best
+
+
+def test_the_drawn_head_lands_on_the_filmed_head(run, tmp_path):
+    folder = write_test(tmp_path / "filmed", run, VIDEO)
+    heads = film(folder, run)
+    moved = np.ptp(np.array(heads)[:, 0])
+    assert moved > 30, "the head must move in the film, or a time error could not show"
+    report = validate(None, folder, tmp_path / "out", solver_step=None)
+    video = tmp_path / "out" / "video_overlay.mp4"
+    assert report.files["video overlay"] == video and video.is_file()
+    frames = decode(video)
+    assert len(frames) == N_FRAMES
+    # padded to 336 x 256 (multiples of 16), never scaled: the test frame's pixels are kept
+    assert frames[0].shape == (256, 336, 3)
+    assert np.abs(frames[0][200:240, 250:320].astype(int) - 190).max() < 12  # grey, in place
+    radius = float(run.scenario["occupant.head_radius"]) / MPP
+    for k in (2, 8, 14, 20, 26):  # before contact, and the head going back and returning
+        found = drawn_head(frames[k], heads[k], radius)
+        # 2 px: the centre search steps 1 px, the ring is 2 px wide, H.264 blurs an edge by
+        # about a pixel; the head moves up to ~0.7 px per ms here, so a 3 ms error fails
+        assert np.hypot(*(found - heads[k])) <= 2.0, (k, found, heads[k])
+    html = (tmp_path / "out" / "report.html").read_text()
+    embedded = re.search(r'<video[^>]*src="data:video/mp4;base64,([^"]+)"', html)
+    assert embedded and base64.b64decode(embedded.group(1)) == video.read_bytes()
+
+
+BAD = [
+    ({**VIDEO, "fps": "200 Hz"}, "video"),  # unknown key
+    ({**VIDEO, "frame_rate": "fast"}, "video.frame_rate"),  # wrong type
+    ({**VIDEO, "frames": "no_such_folder"}, "video.frames"),  # missing files
+    ({**VIDEO, "frames": "wide.png"}, "video.frames"),  # a frame beyond the size bound
+    ({**VIDEO, "calibration": {**VIDEO["calibration"], "reference": "nose"}},
+     "video.calibration.reference"),
+    ({**VIDEO, "calibration": {**VIDEO["calibration"], "mirrored": "yes"}},
+     "video.calibration.mirrored"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("video", "field"), BAD, ids=[f for _, f in BAD])
+def test_a_bad_video_entry_is_one_error_line_exit_2(tmp_path, monkeypatch, video, field):
+    from typer.testing import CliRunner
+
+    from crashlab.cli import app
+
+    folder = tmp_path / "bad"
+    folder.mkdir()
+    (folder / "frames").mkdir()
+    Image.new("RGB", (40, 30)).save(folder / "frames" / "f0.png")
+    Image.new("RGB", (5000, 2)).save(folder / "wide.png")
+    (folder / "test.yaml").write_text(yaml.safe_dump({
+        "scenario": str(SCENARIO), "video": video,
+        "channels": {"head_acceleration_x": {"file": "c.csv", "column": 1}},
+    }))  # fmt: skip
+    monkeypatch.chdir(tmp_path)
+    result = CliRunner().invoke(app, ["validate", "--data", str(folder), "--out", "r"])
+    assert result.exit_code == 2, result.output
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("Error: "), result.output
+    assert "test.yaml" in lines[0] and field in lines[0], lines[0]
+    assert not (tmp_path / "r").exists()
