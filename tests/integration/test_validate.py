@@ -113,7 +113,7 @@ def test_identical_test_scores_perfectly_and_writes_a_readable_report(tmp_path, 
         assert ch.iso["overall"] == pytest.approx(1.0, abs=1e-9)
     assert "interpolation between solver steps" in report.choices["simulation"]
 
-    names = sorted(p.name for p in out.iterdir())
+    names = sorted(p.name for p in out.iterdir())  # no video: section, so no video_overlay
     assert names == sorted(
         [
             "overlay_head_acceleration_x.png",
@@ -125,6 +125,7 @@ def test_identical_test_scores_perfectly_and_writes_a_readable_report(tmp_path, 
         ]
     )
     html = (out / "report.html").read_text()
+    assert "<video" not in html and "video_overlay" not in html
     # self-contained: no external stylesheet, script, font or image
     assert not re.search(r"<link|<script|https?://|@import|url\(", html)
     images = re.findall(r'src="data:image/png;base64,([^"]+)"', html)
