@@ -51,6 +51,9 @@ quantity crashlab knows (see :func:`expected_unit`) must have a unit of the righ
 Time must be strictly increasing, every sample finite, time and value columns equally long,
 and the stated sample rate (test or channel ``sample_rate``) within 1 % of the data's.
 Anything else raises :class:`~crashlab.errors.MeasuredDataError` naming the file and field.
+
+An optional ``video:`` section names the test's camera frames and their calibration; it is
+read and checked by crashlab.measured.video (its docstring gives the format).
 """
 
 from __future__ import annotations

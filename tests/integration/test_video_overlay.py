@@ -130,9 +130,30 @@ def drawn_head(frame: np.ndarray, near: tuple[float, float], radius: float) -> n
     return best
 
 
-def test_the_drawn_head_lands_on_the_filmed_head(run, tmp_path):
-    folder = write_test(tmp_path / "filmed", run, VIDEO)
+def as_video_file(folder: Path) -> None:
+    """The film's frames as one MP4 (camera/film.mp4) instead of images; the padding to
+    336 x 256 px is made here so ffmpeg scales nothing, and the calibration stays valid."""
+    import imageio_ffmpeg
+
+    (folder / "camera").mkdir()
+    writer = imageio_ffmpeg.write_frames(str(folder / "camera" / "film.mp4"), (336, 256),
+                                         fps=25, macro_block_size=16, ffmpeg_log_level="error",
+                                         output_params=["-crf", "10"])  # fmt: skip
+    writer.send(None)
+    for path in sorted((folder / "frames").iterdir()):
+        padded = Image.new("RGB", (336, 256), (190, 190, 190))
+        padded.paste(Image.open(path), (0, 0))
+        writer.send(padded.tobytes())
+    writer.close()
+
+
+@pytest.mark.parametrize("source", ["images", "video file"])
+def test_the_drawn_head_lands_on_the_filmed_head(run, tmp_path, source):
+    video = VIDEO if source == "images" else {**VIDEO, "frames": "camera/film.mp4"}
+    folder = write_test(tmp_path / "filmed", run, video)
     heads = film(folder, run)
+    if source == "video file":
+        as_video_file(folder)
     moved = np.ptp(np.array(heads)[:, 0])
     assert moved > 30, "the head must move in the film, or a time error could not show"
     report = validate(None, folder, tmp_path / "out", solver_step=None)
