@@ -70,7 +70,7 @@ def _fail(detail: str, file: Path, field: str) -> MeasuredDataError:
     return MeasuredDataError(detail, file=file, field=f"video.{field}")
 
 
-def _seconds(value: Any, unit: str, file: Path, field: str) -> float:
+def _quantity(value: Any, unit: str, file: Path, field: str) -> float:
     if isinstance(value, (int, float)) and not isinstance(value, bool) and value == 0:
         return 0.0
     try:
@@ -214,18 +214,18 @@ def _times(spec: Mapping[str, Any], count: int, file: Path) -> np.ndarray:
         if not isinstance(raw, list) or len(raw) != count:
             raise _fail(f"expected a list of {count} times (one per frame), got "
                         f"{short_repr(raw)}", file, "frame_times")  # fmt: skip
-        times = np.array([_seconds(v, "s", file, f"frame_times[{k}]") for k, v in enumerate(raw)])
+        times = np.array([_quantity(v, "s", file, f"frame_times[{k}]") for k, v in enumerate(raw)])
         if np.any(np.diff(times) <= 0):
             raise _fail("expected strictly increasing times", file, "frame_times")
     else:
         if "frame_rate" not in spec:
             raise _fail("missing: the frames' rate (e.g. '1000 Hz'), or give frame_times",
                         file, "frame_rate")  # fmt: skip
-        rate = _seconds(spec["frame_rate"], "Hz", file, "frame_rate")
+        rate = _quantity(spec["frame_rate"], "Hz", file, "frame_rate")
         if not 0 < rate <= MAX_FRAME_RATE:
             raise _fail(f"expected 0 < rate <= {MAX_FRAME_RATE:g} Hz, got {rate:g} Hz", file,
                         "frame_rate")  # fmt: skip
-        start = _seconds(spec.get("start_time", 0), "s", file, "start_time")
+        start = _quantity(spec.get("start_time", 0), "s", file, "start_time")
         times = start + np.arange(count) / rate
     if not np.all(np.abs(times) <= MAX_START):
         raise _fail(f"times at most {MAX_START:g} s either way", file,
@@ -243,7 +243,12 @@ def _calibration(raw: Any, file: Path) -> tuple[float, str, tuple[float, float],
         raise _fail("give exactly one of metres_per_pixel and reference_points", file,
                     "calibration")  # fmt: skip
     if "metres_per_pixel" in cal:
-        mpp = _seconds(cal["metres_per_pixel"], "m", file, "calibration.metres_per_pixel")
+        raw_mpp = cal["metres_per_pixel"]
+        # a bare number is metres (the key says so); a length ('2 mm') is per pixel as well
+        if isinstance(raw_mpp, (int, float)) and not isinstance(raw_mpp, bool):
+            mpp = float(raw_mpp)
+        else:
+            mpp = _quantity(raw_mpp, "m", file, "calibration.metres_per_pixel")
     else:
         field = "calibration.reference_points"
         points = _mapping(cal["reference_points"], file, field)
@@ -256,7 +261,7 @@ def _calibration(raw: Any, file: Path) -> tuple[float, str, tuple[float, float],
         pixels = math.dist(a, b)
         if pixels < 1.0:
             raise _fail("points a and b must be at least one pixel apart", file, field)
-        mpp = _seconds(points["distance"], "m", file, f"{field}.distance") / pixels
+        mpp = _quantity(points["distance"], "m", file, f"{field}.distance") / pixels
     lo, hi = METRES_PER_PIXEL_RANGE
     if not lo <= mpp <= hi:
         raise _fail(f"{mpp:g} m per pixel: expected {lo:g} to {hi:g}", file,

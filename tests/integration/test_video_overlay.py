@@ -149,7 +149,11 @@ def as_video_file(folder: Path) -> None:
 
 @pytest.mark.parametrize("source", ["images", "video file"])
 def test_the_drawn_head_lands_on_the_filmed_head(run, tmp_path, source):
-    video = VIDEO if source == "images" else {**VIDEO, "frames": "camera/film.mp4"}
+    video = VIDEO
+    if source == "video file":  # and the scale stated directly, not by two points
+        calibration = {**VIDEO["calibration"], "metres_per_pixel": MPP}
+        del calibration["reference_points"]
+        video = {**VIDEO, "frames": "camera/film.mp4", "calibration": calibration}
     folder = write_test(tmp_path / "filmed", run, video)
     heads = film(folder, run)
     if source == "video file":
