@@ -642,6 +642,8 @@ def validate(
             verdict = "PASS" if report.passed else "FAIL"
             lines.append(f"{verdict}: {report.criterion.text()} -> {report.criterion_value:.3g}")
             lines.append(f"Report written to {report.files.get('html', folder or DEFAULT_OUT)}")
+            if "video overlay" in report.files:
+                lines.append(f"Simulation over the test video: {report.files['video overlay']}")
             met = report.passed
             payload = {
                 "passed": report.passed,

@@ -94,13 +94,24 @@ def _test_frames(spec: VideoSpec) -> Iterator[Any]:
         return
     import imageio_ffmpeg
 
-    reader = imageio_ffmpeg.read_frames(str(spec.source), pix_fmt="rgb24")
-    meta = next(reader)
+    def unreadable(exc: Exception) -> MeasuredDataError:
+        return MeasuredDataError(f"cannot read video {spec.source.name}: {str(exc)[:200]}",
+                                 file=spec.source, field="video.frames")  # fmt: skip
+
+    try:
+        reader = imageio_ffmpeg.read_frames(str(spec.source), pix_fmt="rgb24")
+        meta = next(reader)
+    except Exception as exc:  # noqa: BLE001 - ffmpeg's many ways of refusing a file
+        raise unreadable(exc) from None
     size = tuple(int(v) for v in meta["size"])
     try:
-        for k, data in enumerate(reader):
-            if k >= len(spec.frame_times):
-                break
+        for _ in range(len(spec.frame_times)):
+            try:
+                data = next(reader)
+            except StopIteration:  # the container's frame count was an estimate
+                return
+            except Exception as exc:  # noqa: BLE001 - a file changed or cut since loading
+                raise unreadable(exc) from None
             yield Image.frombytes("RGB", size, data)
     finally:
         reader.close()
