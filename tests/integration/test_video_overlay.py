@@ -213,3 +213,32 @@ def test_a_bad_video_entry_is_one_error_line_exit_2(tmp_path, monkeypatch, video
     assert len(lines) == 1 and lines[0].startswith("Error: "), result.output
     assert "test.yaml" in lines[0] and field in lines[0], lines[0]
     assert not (tmp_path / "r").exists()
+
+
+def test_the_report_plays_the_overlay_in_chromium(run, tmp_path):
+    import shutil
+
+    playwright = pytest.importorskip("playwright.sync_api", reason="Playwright not installed")
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        pytest.skip("no chromium on PATH (apt-get install chromium; .ci/run does it as root)")
+    folder = write_test(tmp_path / "filmed", run, VIDEO)
+    film(folder, run)
+    validate(None, folder, tmp_path / "out", solver_step=None)
+    errors: list[str] = []
+    with playwright.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
+        try:
+            page = browser.new_page()
+            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto((tmp_path / "out" / "report.html").as_uri())
+            # the embedded MP4 decodes: its first frame is there, at the padded frame size
+            page.wait_for_function("document.querySelector('video').readyState >= 2",
+                                   timeout=20_000)  # fmt: skip
+            size = page.evaluate("[document.querySelector('video').videoWidth, "
+                                 "document.querySelector('video').videoHeight]")  # fmt: skip
+        finally:
+            browser.close()
+    assert size == [336, 256]
+    assert errors == []
