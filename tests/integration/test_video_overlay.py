@@ -112,11 +112,14 @@ def decode(path: Path) -> list[np.ndarray]:
     return frames
 
 
-def drawn_head(frame: np.ndarray, near: tuple[float, float], radius: float) -> np.ndarray:
+def drawn_head(
+    frame: np.ndarray, near: tuple[float, float], radius: float, colour_distance: float = 60
+) -> np.ndarray:
     """Centre of the edge-coloured circle of ``radius`` [px] within 12 px of ``near``: the
-    candidate centre whose ring has the most body-edge-coloured pixels."""
+    candidate centre whose ring has the most body-edge-coloured pixels (RGB distance below
+    ``colour_distance``: H.264 shifts colours)."""
     angles = np.linspace(0, 2 * np.pi, 90, endpoint=False)
-    edge = np.linalg.norm(frame.astype(float) - EDGE, axis=2) < 60  # H.264 shifts colours
+    edge = np.linalg.norm(frame.astype(float) - EDGE, axis=2) < colour_distance
     best, best_score = None, -1.0
     for dc in range(-12, 13):
         for dr in range(-12, 13):
@@ -242,3 +245,26 @@ def test_the_report_plays_the_overlay_in_chromium(run, tmp_path):
             browser.close()
     assert size == [336, 256]
     assert errors == []
+
+
+def test_without_the_encoder_a_gif_at_half_size(run, tmp_path, monkeypatch):
+    from crashlab.measured.video import read_video_spec
+    from crashlab.report import video as overlay
+
+    folder = write_test(tmp_path / "filmed", run, VIDEO)
+    heads = film(folder, run)
+    spec = read_video_spec(VIDEO, folder, folder / "test.yaml")
+    monkeypatch.setattr(overlay, "ffmpeg_executable", lambda: None)
+    path = overlay.write_video_overlay(spec, run, run.events["first_contact_time"], tmp_path)
+    assert path.name == "video_overlay.gif"
+    with Image.open(path) as gif:
+        assert gif.n_frames == N_FRAMES and gif.size == (SIZE[0] // 2, SIZE[1] // 2)
+        gif.seek(20)
+        frame = np.asarray(gif.convert("RGB"))
+    radius = float(run.scenario["occupant.head_radius"]) / MPP / 2
+    # the 2x2 reduction averages the 2 px ring with the red head or grey around it; both of
+    # those are over 200 from the edge colour, so 110 still tells the ring from them
+    found = drawn_head(frame, (heads[20][0] / 2, heads[20][1] / 2), radius, colour_distance=110)
+    # 1.5 px at half size: the 2 px of the MP4 check, halved, plus half a pixel of the
+    # 2x2 reduction's own rounding
+    assert np.hypot(*(found - np.array(heads[20]) / 2)) <= 1.5
