@@ -51,6 +51,9 @@ quantity crashlab knows (see :func:`expected_unit`) must have a unit of the righ
 Time must be strictly increasing, every sample finite, time and value columns equally long,
 and the stated sample rate (test or channel ``sample_rate``) within 1 % of the data's.
 Anything else raises :class:`~crashlab.errors.MeasuredDataError` naming the file and field.
+
+An optional ``video:`` section names the test's camera frames and their calibration; it is
+read and checked by crashlab.measured.video (its docstring gives the format).
 """
 
 from __future__ import annotations
@@ -67,6 +70,7 @@ import numpy as np
 
 from crashlab.errors import MeasuredDataError, ScenarioError
 from crashlab.measured import csvcurves, isomme
+from crashlab.measured.video import VideoSpec, read_video_spec
 from crashlab.scenario.loader import Override
 from crashlab.scenario.units import parse_quantity
 from crashlab.scenario.yamlsafe import YamlProblem, read_yaml_file, short_repr
@@ -151,6 +155,7 @@ class MeasuredTest:
     overrides: list[str]
     metadata_file: Path
     meta: dict  # everything else in the metadata file
+    video: VideoSpec | None = None  # the optional ``video:`` section (crashlab.measured.video)
 
 
 # ------------------------------------------------------------------------------ units
@@ -683,6 +688,7 @@ def load_test(folder: str | os.PathLike[str]) -> MeasuredTest:
                 f"scenario file not found: {scenario}", file=meta_file, field="scenario"
             )
     time_zero = _time_zero(data.pop("time_zero", None), meta_file)
+    video = read_video_spec(data.pop("video", None), base, meta_file)
     overrides = data.pop("overrides", [])
     if not isinstance(overrides, list) or not all(
         isinstance(o, str) and "=" in o for o in overrides
@@ -746,6 +752,7 @@ def load_test(folder: str | os.PathLike[str]) -> MeasuredTest:
         overrides=list(overrides),
         metadata_file=meta_file,
         meta=data,
+        video=video,
     )
 
 
