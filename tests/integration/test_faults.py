@@ -1,5 +1,5 @@
-"""Fault injection (issue 10): kill -9 and Ctrl-C at random moments of ``crashlab sweep`` and
-``crashlab run``, then ``--resume`` or a rerun.
+"""Fault injection (issue 10): kill -9 and Ctrl-C at random moments of ``crashlab sweep``,
+``crashlab run`` and ``crashlab validate``, then ``--resume`` or a rerun.
 
 After every fault: the store passes SQLite's ``PRAGMA integrity_check``; every run stored
 before the fault is still there, unchanged (same finish time: not recomputed); the resume
@@ -25,6 +25,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -236,3 +237,68 @@ def test_run_survives_a_fault_then_reruns(case: int, tmp_path: Path) -> None:
     assert [p.name for p in out.iterdir()] == ["run"]
     assert not (folder / OWNER_FILE).exists()
     _count("run: survived")
+
+
+# a short validation run: the impact phase of rear 33 km/h, no figures
+SHORT_VALIDATE = [
+    "collision.duration=0.15 s",
+    "output.kinematics_times=[0.0]",
+    "output.plots=false",
+]
+
+
+def _write_measured_test(folder: Path, scenario: Path) -> Path:
+    """A small test folder for validate: the head x acceleration of a short run of
+    ``scenario`` (the run validate repeats), in g at 10 kHz, from first contact."""
+    import crashlab
+
+    overrides = [*SHORT_VALIDATE, "output.sample_rate=10000 Hz"]
+    run = crashlab.simulate(crashlab.load_scenario(scenario, overrides))
+    th = run.time_histories
+    contact = run.events["first_contact_time"]
+    t = np.arange(0.0, float(th["time"].iloc[-1]) - contact, 1e-4)
+    head = np.interp(t + contact, th["time"], th["head_acceleration_x"]) / 9.80665
+    folder.mkdir(parents=True)
+    rows = "\n".join(f"{a:.6f},{b:.9g}" for a, b in zip(t * 1e3, head, strict=True))
+    (folder / "curves.csv").write_text("Time,Head AX\n" + rows + "\n", "utf-8")
+    (folder / "test.yaml").write_text(
+        f"name: faulty\nsource: 'synthetic: a crashlab run (not measured data)'\n"
+        f"scenario: {scenario}\ntime_zero: {{mode: first_contact}}\n"
+        f"overrides: {SHORT_VALIDATE}\n"
+        "channel_defaults: {file: curves.csv, time_column: Time, time_unit: ms}\n"
+        "channels: {head_acceleration_x: {column: Head AX, unit: g}}\n",
+        "utf-8",
+    )
+    return folder
+
+
+@pytest.mark.parametrize("case", range(CASES))
+def test_validate_survives_a_fault_then_reruns(case: int, tmp_path: Path) -> None:
+    """A validation report folder is the old one or the new one, whole, after kill -9 or
+    Ctrl-C at a random moment; the rerun leaves no temporary folder behind."""
+    from openpyxl import load_workbook
+
+    from crashlab.validation_pipeline import validate
+
+    rng = random.Random(SEED + 2000 + case)
+    kind = "ctrl-c" if case % 2 == 0 else "kill"
+    scenario = _copy_scenarios(tmp_path / "scenarios")
+    data = _write_measured_test(tmp_path / "test", scenario)
+    out = tmp_path / "out"
+    folder = out / "faulty"
+    validate(None, data, folder)  # a complete earlier report in the same place
+    first = {p.name: p.read_bytes() for p in folder.iterdir()}
+    proc = _start(["validate", "--data", str(data), "--out", str(out), "-q"], tmp_path)
+    code, err = _fault(proc, kind, rng.uniform(0.3, 4.0))
+    if code == 4:  # finished first: ran, and its criterion (wape < 5) was judged
+        code = 0
+    _check_exit(code, err, kind)
+    now = {p.name: p.read_bytes() for p in folder.iterdir()}
+    # whole: the same files as before (old or new), each readable to its end
+    assert sorted(now) == sorted(first)
+    assert now["report.html"].rstrip().endswith(b"</html>")
+    load_workbook(folder / "report.xlsx", read_only=True).close()
+    _count("validate: old report kept" if now == first else "validate: new report in place")
+    validate(None, data, folder)  # the rerun
+    assert [p.name for p in out.iterdir()] == ["faulty"]  # no temporary folder survives
+    _count("validate: survived")
