@@ -510,7 +510,7 @@ def write_visuals(result: RunResult, out_dir: str | os.PathLike[str]) -> list[Pa
     movie = None
     # a T1-driven run (neck and head on a measured T1 motion) has no vehicle, seat or
     # restraint to draw: its figures and page, no animation
-    drawable = result.scenario["collision.type"] != "t1_driven"
+    drawable = scenario_value(result.scenario, "collision.type", "rear") != "t1_driven"
     if want["animation"] and drawable and result.time_histories.shape[0] > 1:
         from crashlab.export.animation import write_run_animation
 
