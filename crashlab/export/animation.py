@@ -33,7 +33,14 @@ import pandas as pd
 from crashlab.errors import ExportError
 from crashlab.export.atomic import atomic_path
 from crashlab.export.tables import scenario_value
-from crashlab.model.geometry import CabinGeometry, cabin_geometry, vehicle_geometry
+from crashlab.model.geometry import (
+    CabinDimensions,
+    CabinGeometry,
+    VehicleDimensions,
+    cabin_geometry,
+    vehicle_geometry,
+)
+from crashlab.model.params import from_scenario
 from crashlab.result import STICK_FIGURE_GROUPS
 
 FPS = 25  # frames per second of the video
@@ -213,8 +220,9 @@ class Scene:
     def __post_init__(self) -> None:
         sc = self.scenario
         p = self.param
-        self.cabin: CabinGeometry = cabin_geometry(p)
-        self.vehicle = vehicle_geometry(p)
+        # the model's typed dimensions, read from the scenario as build_model reads them
+        self.cabin: CabinGeometry = cabin_geometry(from_scenario(CabinDimensions, sc))
+        self.vehicle = vehicle_geometry(from_scenario(VehicleDimensions, sc))
         th = self.histories
         if self.times.size == 0:
             step = float(scenario_value(sc, "output.animation_frame_step", DEFAULT_FRAME_STEP))
