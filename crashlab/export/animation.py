@@ -219,7 +219,6 @@ class Scene:
 
     def __post_init__(self) -> None:
         sc = self.scenario
-        p = self.param
         # the model's typed dimensions, read from the scenario as build_model reads them
         self.cabin: CabinGeometry = cabin_geometry(from_scenario(CabinDimensions, sc))
         self.vehicle = vehicle_geometry(from_scenario(VehicleDimensions, sc))

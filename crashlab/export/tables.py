@@ -23,16 +23,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
-from openpyxl import Workbook
-from openpyxl.cell.cell import ILLEGAL_CHARACTERS_RE
-from openpyxl.styles import Font
-from openpyxl.utils import get_column_letter
 
 import crashlab
 from crashlab.errors import CrashlabError, ExportError
 from crashlab.export.atomic import atomic_path, atomic_write_text
 
 if TYPE_CHECKING:  # pragma: no cover
+    from openpyxl import Workbook
+
     from crashlab.result import RunResult
 
 XLSX_FILE = "results.xlsx"
@@ -150,6 +148,12 @@ def _cell(value: Any) -> Any:
     return ILLEGAL_CHARACTERS_RE.sub("", str(value))
 
 
+# openpyxl (~0.1 s to import, a tenth of a run's solve) is imported where a workbook is made;
+# this is its ``openpyxl.cell.cell.ILLEGAL_CHARACTERS_RE`` (the characters it refuses), kept
+# equal to it by tests/unit/test_deferred_imports.py.
+ILLEGAL_CHARACTERS_RE = re.compile(r"[\000-\010]|[\013-\014]|[\016-\037]")
+
+
 def _append(ws: Any, values: Iterable[Any]) -> None:
     """Append a row; text starting with '=' stays text (openpyxl would make it a formula)."""
     ws.append([_cell(v) for v in values])
@@ -160,6 +164,9 @@ def _append(ws: Any, values: Iterable[Any]) -> None:
 
 def _table_sheet(wb: Workbook, title: str, header: Sequence[str], rows: Iterable[Sequence[Any]]):
     """A sheet with a bold, frozen header row and columns sized to their content."""
+    from openpyxl.styles import Font
+    from openpyxl.utils import get_column_letter
+
     ws = wb.create_sheet(title)
     _append(ws, header)
     for cell in ws[1]:
@@ -182,6 +189,8 @@ def _float_text(v: float) -> str:
 
 def _sheet_rows_xml(values: np.ndarray, first_row: int) -> str:
     """``<row>`` elements of a numeric block; NaN/inf cells are omitted (empty)."""
+    from openpyxl.utils import get_column_letter
+
     letters = [get_column_letter(j + 1) for j in range(values.shape[1])]
     parts: list[str] = []
     for r, row in enumerate(values.tolist(), start=first_row):
@@ -198,6 +207,8 @@ def _sheet_rows_xml(values: np.ndarray, first_row: int) -> str:
 
 def _inject_rows(xlsx: bytes, sheet_xml: str, rows_xml: str, n_rows: int, n_cols: int) -> bytes:
     """Append ``rows_xml`` to the sheetData of one worksheet inside an openpyxl-made xlsx."""
+    from openpyxl.utils import get_column_letter
+
     out = io.BytesIO()
     last = f"{get_column_letter(max(n_cols, 1))}{n_rows}"
     with zipfile.ZipFile(io.BytesIO(xlsx)) as zin, zipfile.ZipFile(out, "w") as zout:
@@ -275,6 +286,10 @@ def write_xlsx(result: RunResult, path: str | os.PathLike[str]) -> Path:
     workbook (styles, small sheets, the time-history header) is made by openpyxl and the
     numeric rows are streamed into that sheet's XML directly (~0.1 s in total).
     """
+    from openpyxl import Workbook
+    from openpyxl.styles import Font
+    from openpyxl.utils import get_column_letter
+
     target = Path(path)
     sc = result.scenario
     rate = scenario_value(sc, "output.spreadsheet_sample_rate")

@@ -14,15 +14,97 @@ Two pint habits are corrected here because they would silently give wrong physic
 from __future__ import annotations
 
 import math
+import os
 import re
+import shutil
+import sys
+import tempfile
 from pathlib import Path
-
-import pint
 
 from crashlab.errors import ScenarioError
 from crashlab.scenario.yamlsafe import short_repr
 
-ureg = pint.UnitRegistry()
+
+def _import_pint():  # type: ignore[no-untyped-def]
+    """pint, imported without its dask support (crashlab's quantities are plain floats).
+
+    pint.compat imports dask whenever it is installed (about 0.13 s, a fifth of a run's solve)
+    to make Quantity wrap dask arrays; no crashlab quantity is ever a dask array.
+    """
+    if "pint" in sys.modules or "dask" in sys.modules:
+        import pint
+
+        return pint
+    sys.modules["dask"] = None  # type: ignore[assignment]  # find_spec() and import: absent
+    try:
+        import pint
+    finally:
+        if sys.modules.get("dask", ...) is None:
+            del sys.modules["dask"]
+    return pint
+
+
+pint = _import_pint()
+
+# The cache of pint's parsed definition files (pint's own flexcache pickles): building the
+# registry from them takes ~0.04 s instead of ~0.26 s. It lives in the user's cache folder
+# (CRASHLAB_CACHE_DIR, else platformdirs' user cache dir), never in the repository.
+CACHE_ENV = "CRASHLAB_CACHE_DIR"
+
+
+def cache_root() -> Path:
+    """crashlab's cache folder: ``$CRASHLAB_CACHE_DIR``, else the user cache dir."""
+    given = os.environ.get(CACHE_ENV, "")
+    if given:
+        return Path(given)
+    import platformdirs
+
+    return platformdirs.user_cache_path("crashlab", appauthor=False)
+
+
+def make_registry() -> pint.UnitRegistry:
+    """pint's registry, from the definition cache where it can; never fails for the cache.
+
+    A missing cache is built in a private temporary folder and renamed into place whole (two
+    processes never see each other's half-written files). A cache that cannot be read or
+    written (read-only home, a truncated file) is set aside and the registry is built from
+    pint's definition files, as without a cache: the same definitions either way.
+    """
+    try:
+        root = cache_root()
+        folder = root / f"pint-{pint.__version__}"
+        if folder.is_dir():
+            try:
+                return pint.UnitRegistry(cache_folder=folder)
+            except Exception:  # noqa: BLE001 - a broken cache is rebuilt below
+                _discard(folder, root)
+        root.mkdir(parents=True, exist_ok=True)
+        fresh = Path(tempfile.mkdtemp(prefix=".pint-", dir=root))
+        try:
+            registry = pint.UnitRegistry(cache_folder=fresh)
+            try:
+                os.rename(fresh, folder)  # atomic
+            except OSError:  # another process was first: its cache serves the next runs
+                pass
+            return registry
+        finally:
+            shutil.rmtree(fresh, ignore_errors=True)  # nothing left after the rename
+    except Exception:  # noqa: BLE001 - no cache at all: pint's own files
+        pass
+    return pint.UnitRegistry()
+
+
+def _discard(folder: Path, root: Path) -> None:
+    """Move crashlab's broken cache ``folder`` aside (atomic) and delete it."""
+    try:
+        aside = Path(tempfile.mkdtemp(prefix=".broken-", dir=root))
+        os.rename(folder, aside / folder.name)
+        shutil.rmtree(aside, ignore_errors=True)
+    except OSError:
+        pass
+
+
+ureg = make_registry()
 
 # Unit names (pint's canonical spelling, possibly prefixed: "milliradian") that are angles.
 _ANGLE_SUFFIXES = ("radian", "degree", "arcminute", "arcsecond", "turn", "revolution", "gradian")
