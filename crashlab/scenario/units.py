@@ -85,8 +85,9 @@ def make_registry() -> pint.UnitRegistry:
             try:
                 os.rename(fresh, folder)  # atomic
             except OSError:  # another process was first: its cache serves the next runs
-                pass
-            return registry
+                return registry
+            # a registry that names the cache where it now is (0.04 s, once per cache)
+            return pint.UnitRegistry(cache_folder=folder)
         finally:
             shutil.rmtree(fresh, ignore_errors=True)  # nothing left after the rename
     except Exception:  # noqa: BLE001 - no cache at all: pint's own files
