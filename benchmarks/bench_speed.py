@@ -113,15 +113,20 @@ def children_cpu() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
-def import_time() -> float:
-    """Seconds to ``import crashlab.pipeline`` in a fresh interpreter, minus a bare start."""
+def import_time(source: Path | None = None, cwd: Path | None = None) -> tuple[float, float]:
+    """Wall and CPU seconds to ``import crashlab.pipeline`` in a fresh interpreter, minus a
+    bare start; ``source`` as in :func:`crashlab_run`."""
+    env = dict(os.environ)
+    if source is not None:
+        env["PYTHONPATH"] = str(source)
 
-    def once(code: str) -> float:
-        start = time.perf_counter()
-        subprocess.run([sys.executable, "-c", code], check=True)
-        return time.perf_counter() - start
+    def once(code: str) -> tuple[float, float]:
+        start, cpu = time.perf_counter(), children_cpu()
+        subprocess.run([sys.executable, "-c", code], check=True, env=env, cwd=cwd)
+        return time.perf_counter() - start, children_cpu() - cpu
 
-    return once("import crashlab.pipeline") - once("pass")
+    (wall, cpu), (wall0, cpu0) = once("import crashlab.pipeline"), once("pass")
+    return wall - wall0, cpu - cpu0
 
 
 def med(values: list[float]) -> float:
@@ -144,6 +149,7 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
         "signals",
         "export",
         "import",
+        "import cpu",
     ):
         rows[key] = []
         rows[f"{key} before"] = []
@@ -163,12 +169,17 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
         for key in ("solve", "settle", "load", "build", "signals", "export"):
             rows[key].append(info["wall_times"][key])
         stats = info["solver_stats"]
-        rows["import"].append(import_time())
+        imported = import_time(None, tmp)
+        rows["import"].append(imported[0])
+        rows["import cpu"].append(imported[1])
         if before is not None:
             wall_b, info_b = crashlab_run(tmp / f"before{k}", before)
             rows["run wall before"].append(wall_b)
             rows["run cpu before"].append(info_b["cpu"])
             rows["solve cpu before"].append(crashlab_solve_cpu(before, tmp)["cpu"])
+            imported = import_time(before, tmp)
+            rows["import before"].append(imported[0])
+            rows["import cpu before"].append(imported[1])
             for key in ("solve", "settle", "load", "build", "signals", "export"):
                 rows[f"{key} before"].append(info_b["wall_times"][key])
             print(
@@ -194,6 +205,7 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
         ("peer cpu", "CPU peer: plain Exudyn solve"),
         ("solve cpu", "CPU crashlab settle + solve"),
         ("run cpu", "CPU crashlab run (whole)"),
+        ("import cpu", "CPU import crashlab.pipeline"),
     ):
         line = f"{label:34s} {med(rows[key]):9.3f} {med(rows[key]) / peer_cpu:13.2f}"
         if rows.get(f"{key} before"):
