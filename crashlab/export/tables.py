@@ -181,26 +181,31 @@ def _table_sheet(wb: Workbook, title: str, header: Sequence[str], rows: Iterable
     return ws
 
 
-def _float_text(v: float) -> str:
-    # repr is the shortest text that parses back to the same double (openpyxl uses %.16g,
-    # which can lose the last bit).
-    return repr(v)
-
-
 def _sheet_rows_xml(values: np.ndarray, first_row: int) -> str:
-    """``<row>`` elements of a numeric block; NaN/inf cells are omitted (empty)."""
+    """``<row>`` elements of a numeric block; NaN/inf cells are omitted (empty).
+
+    Numbers as ``repr``: the shortest text that parses back to the same double (openpyxl uses
+    %.16g, which can lose the last bit). The common all-finite block skips the per-cell
+    finiteness test (a third of this function's time; the same text either way).
+    """
     from openpyxl.utils import get_column_letter
 
     letters = [get_column_letter(j + 1) for j in range(values.shape[1])]
+    all_finite = bool(np.isfinite(values).all())
     parts: list[str] = []
     for r, row in enumerate(values.tolist(), start=first_row):
-        cells = "".join(
-            [
-                f'<c r="{c}{r}"><v>{_float_text(v)}</v></c>'
-                for c, v in zip(letters, row, strict=True)
-                if math.isfinite(v)
-            ]
-        )
+        if all_finite:
+            cells = "".join(
+                [f'<c r="{c}{r}"><v>{v!r}</v></c>' for c, v in zip(letters, row, strict=True)]
+            )
+        else:
+            cells = "".join(
+                [
+                    f'<c r="{c}{r}"><v>{v!r}</v></c>'
+                    for c, v in zip(letters, row, strict=True)
+                    if math.isfinite(v)
+                ]
+            )
         parts.append(f'<row r="{r}">{cells}</row>')
     return "".join(parts)
 
