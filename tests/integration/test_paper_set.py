@@ -75,9 +75,15 @@ def test_foam_pad_penetration_stays_on_the_pad(crash):
     assert 0.005 < penetration.max() < 0.050
 
 
-# shipped step vs half of it, shortened to the impact phase; the subset that converges
-# slowest (tests/integration/test_convergence.py has the default rear_33kmh)
+# shipped step vs half of it, shortened to the impact phase: every scenario of the paper set
+# (tests/integration/test_convergence.py has the default set, both headrest modes); measured
+# within 0.3% for each (about 2 s a pair)
 CONVERGENCE = [
+    ("paper/rear_20kmh_passive", IMPACT),
+    ("paper/rear_20kmh_active", IMPACT),
+    ("paper/rear_31kmh_passive", IMPACT),
+    ("paper/rear_31kmh_active", IMPACT),
+    ("paper/rear_40kmh_passive", IMPACT),
     ("paper/rear_40kmh_active", IMPACT),
     ("paper/rear_33kmh", IMPACT),
     ("paper/frontal_35kmh", FRONTAL),
