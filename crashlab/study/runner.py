@@ -382,6 +382,9 @@ class _CtrlCWatcher:
             try:
                 os.close(self._write_end)
                 signal.signal(signal.SIGINT, signal.SIG_DFL)
+                # the parent forked with SIGINT blocked: a Ctrl-C that came since is pending
+                # here and kills the child now, with the default action, not Python's handler
+                signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
                 os.read(read_end, 1)  # end of file: the parent is done (or gone)
             finally:
                 os._exit(0)
@@ -410,14 +413,23 @@ def _workers_ignore_sigint() -> Iterator[None]:
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    watcher = _CtrlCWatcher()
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # SIGINT is blocked from before the watcher's fork until this process ignores it: a
+    # Ctrl-C in that window is pending, then either kills the watcher (which unblocks it with
+    # the default action) or is seen pending here (setting SIG_IGN would discard it); without
+    # the block, a Ctrl-C that reached the watcher before it reset its handler was lost
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        watcher = _CtrlCWatcher()
+        pending = signal.SIGINT in signal.sigpending()
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
     try:
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
         pressed = watcher.stop()
-    if pressed:
+    if pressed or pending:
         raise KeyboardInterrupt
 
 
