@@ -63,9 +63,9 @@ from crashlab.study.runner import (
     SERIAL,
     ProgressCallback,
     _open_client,
-    _prepare_store,
     inputs_hash,
     run_one,
+    study_folder,
 )
 from crashlab.study.spec import (
     StudyError,
@@ -76,14 +76,7 @@ from crashlab.study.spec import (
     _read,
     _text,
 )
-from crashlab.study.store import (
-    FINAL,
-    STORE_FILE,
-    Store,
-    StudyLock,
-    check_study_folder,
-    clean_stale_temp_files,
-)
+from crashlab.study.store import FINAL, STORE_FILE, Store
 
 CALIBRATION_XLSX = "calibration.xlsx"
 CONVERGENCE_PNG = "convergence.png"
@@ -728,8 +721,11 @@ def calibrate(
     retry_failed: bool = False,
     on_progress: ProgressCallback | None = None,
     n_workers: int | None = None,
+    outputs: bool = False,
+    plots: bool = True,
 ) -> CalibrationResult:
-    """Run the calibration ``cal`` into ``out`` (store, no outputs; see run_calibration).
+    """Run the calibration ``cal`` into ``out`` (the store; with ``outputs`` also the
+    workbook, the plots if ``plots``, and the calibrated scenarios; see run_calibration).
 
     ``scheduler``, ``n_workers``, ``resume``, ``overwrite`` and ``retry_failed`` as for
     :func:`crashlab.study.runner.execute`: the folder must be new, empty or a crashlab study
@@ -743,27 +739,15 @@ def calibrate(
     t0 = time.perf_counter()
     setup = _case_setup(cal)  # a bad case or override stops here, before anything is written
     folder = Path(out)
-    if resume and overwrite:
-        raise CalibrationError(
-            "--resume continues the stored calibration, --overwrite starts over: not both"
-        )
-    check_study_folder(folder)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise CalibrationError(
-            f"cannot create the folder: {exc.strerror or exc}", file=folder
-        ) from None
-    lock = StudyLock(folder).acquire()
-    try:
-        clean_stale_temp_files(folder)
-        moved = _prepare_store(folder, resume=resume, overwrite=overwrite)
+    # checked, locked (until the outputs are written too), refused or moved aside as a
+    # sweep's folder is: a store is never cleared
+    with study_folder(folder, resume=resume, overwrite=overwrite) as moved:
         result = _calibrate_locked(
             cal, folder, setup, t0, scheduler, resume, retry_failed, on_progress, n_workers
         )
-    finally:
-        lock.release()
-    result.moved_aside = moved
+        result.moved_aside = moved
+        if outputs:
+            write_outputs(result, plots=plots)
     return result
 
 
@@ -1249,8 +1233,7 @@ def run_calibration(
     """
     cal = path if isinstance(path, Calibration) else load_calibration(path)
     folder = Path(out) if out is not None else Path("results") / cal.name
-    res = calibrate(cal, folder, **options)
-    write_outputs(res, plots=plots)
+    res = calibrate(cal, folder, outputs=True, plots=plots, **options)
     if res.interrupted:
         raise KeyboardInterrupt
     return res

@@ -528,14 +528,7 @@ def execute(
     # row serves every point that names it; elsewhere a repeated run is a mistake
     if len(set(ids)) != len(ids) and study.method != "sobol":
         raise StudyError("the design repeats a run", file=study.file, field="design")
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise StudyError(f"cannot create the folder: {exc.strerror or exc}", file=folder) from None
-    held = lock if lock is not None else StudyLock(folder).acquire()
-    try:
-        clean_stale_temp_files(folder)  # half-written outputs of a killed study
-        moved = _prepare_store(folder, resume=resume, overwrite=overwrite)
+    with study_folder(folder, resume=resume, overwrite=overwrite, lock=lock) as moved:
         with Store(folder / STORE_FILE) as store:
             store.set_meta("study", {"name": study.name, "file": str(study.file), "base": base})
             store.set_meta("base_hash", bh)
@@ -560,9 +553,6 @@ def execute(
                     _run_dask(rec, todo, base, fixed, extra, scheduler, n_workers)
             except KeyboardInterrupt:
                 interrupted = True
-    finally:
-        if lock is None:
-            held.release()
     return Execution(
         points=points,
         ids=ids,
@@ -576,6 +566,30 @@ def execute(
         run_model_times=rec.models,
         moved_aside=moved,
     )
+
+
+@contextmanager
+def study_folder(
+    folder: Path, *, resume: bool, overwrite: bool, lock: StudyLock | None = None
+) -> Iterator[Path | None]:
+    """A study's (or calibration's) folder, made safe to run in: checked, created, locked,
+    cleaned of a killed study's temporary files, and its store continued (``resume``),
+    moved aside (``overwrite``; yields where to) or refused. The lock is held until the block
+    ends; ``lock``: one the caller already holds (it is not released here)."""
+    if resume and overwrite:
+        raise StudyError("--resume continues the stored study, --overwrite starts over: not both")
+    check_study_folder(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise StudyError(f"cannot create the folder: {exc.strerror or exc}", file=folder) from None
+    held = lock if lock is not None else StudyLock(folder).acquire()
+    try:
+        clean_stale_temp_files(folder)  # half-written outputs of a killed study
+        yield _prepare_store(folder, resume=resume, overwrite=overwrite)
+    finally:
+        if lock is None:
+            held.release()
 
 
 def _prepare_store(folder: Path, *, resume: bool, overwrite: bool) -> Path | None:
