@@ -75,7 +75,8 @@ class RawSolution:
     failure: str | None = None
 
 
-def _quiet(settings: exu.SimulationSettings) -> None:
+def quiet_settings(settings: exu.SimulationSettings) -> None:
+    """Exudyn settings for a silent solve: no console output, no solution file."""
     settings.timeIntegration.verboseMode = 0
     settings.timeIntegration.stepInformation = 0
     settings.staticSolver.verboseMode = 0
@@ -104,7 +105,7 @@ def settle(model: CrashModel, method: str = "static") -> dict[str, np.ndarray]:
         return {n: np.zeros(len(model.trees[n].links)) for n in model.trees}
     _set_hold(model, SETTLE_HOLD_STIFFNESS)
     settings = exu.SimulationSettings()
-    _quiet(settings)
+    quiet_settings(settings)
     if method == "static":
         settings.staticSolver.numberOfLoadSteps = 10
         settings.staticSolver.newton.relativeTolerance = 1e-8
@@ -165,7 +166,7 @@ def impact_settings(scenario) -> tuple[exu.SimulationSettings, exu.DynamicSolver
     duration = scenario["collision.duration"]
     step = scenario["solver.step"]
     settings = exu.SimulationSettings()
-    _quiet(settings)
+    quiet_settings(settings)
     ti = settings.timeIntegration
     ti.endTime = duration
     ti.numberOfSteps = max(1, int(round(duration / step)))

@@ -45,6 +45,7 @@ from crashlab.model.parts import t1_drive
 from crashlab.model.parts.t1_drive import DRIVEN, NECK_LINKS, Drive
 from crashlab.model.t1_motion import AXES, T1Motion, read_t1_motion
 from crashlab.result import RunResult, SummaryValue
+from crashlab.solve import quiet_settings
 
 
 @dataclass
@@ -94,16 +95,6 @@ def build_t1_model(scenario) -> T1Model:
     )
 
 
-def _quiet(settings: exu.SimulationSettings) -> None:
-    settings.timeIntegration.verboseMode = 0
-    settings.timeIntegration.stepInformation = 0
-    settings.staticSolver.verboseMode = 0
-    settings.show.statistics = False
-    settings.show.computationTime = False
-    settings.solution.file.write = False
-    settings.linearSolver.solverType = exu.LinearSolverType.EigenDense
-
-
 def _settle(model: T1Model, method: str) -> np.ndarray:
     """Neck at rest under gravity with T1 held at its initial pose (static solve)."""
     mbs = model.mbs
@@ -120,7 +111,7 @@ def _settle(model: T1Model, method: str) -> np.ndarray:
             f"settle.method {method!r}: a t1_driven scenario settles 'static' or 'none'"
         )
     settings = exu.SimulationSettings()
-    _quiet(settings)
+    quiet_settings(settings)
     settings.staticSolver.numberOfLoadSteps = 10
     settings.staticSolver.newton.relativeTolerance = 1e-10
     settings.staticSolver.newton.absoluteTolerance = 1e-10
