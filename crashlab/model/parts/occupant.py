@@ -15,8 +15,8 @@ import numpy as np
 
 from crashlab.errors import ModelError
 from crashlab.model.assembly import Assembly, Link, Site, Surface, Tree
-from crashlab.model.geometry import NECK_JOINTS
-from crashlab.model.neck import neck_law
+from crashlab.model.geometry import NECK_JOINTS, CabinGeometry
+from crashlab.model.neck import NeckLaw, neck_law
 from crashlab.model.params import scenario_field
 
 NAME = "occupant"
@@ -88,31 +88,16 @@ def add(asm: Assembly, params: Params) -> None:
             "occupant.neck_end_stiffness > 0 (a stiffening neck end) is built only in "
             "t1_driven scenarios so far; set it to 0 N*m/deg^2 in a crash scenario"
         )
-    parent = "upper_body"
-    for k in range(NECK_JOINTS):
-        is_head = k == NECK_JOINTS - 1
-        joint = c.neck_joints[k]
-        if is_head:
-            mass, com, inertia = params.head_mass, c.head_com - joint, params.head_inertia
-        else:
-            mass = params.vertebra_mass
-            com = 0.5 * (c.neck_joints[k + 1] - joint)
-            inertia = params.vertebra_inertia
-        name = "head" if is_head else f"vertebra_{k + 1}"
-        tree.add(
-            Link(
-                name,
-                exu.JointType.RevoluteZ,
-                mass=mass,
-                com=com,
-                inertia=inertia,
-                stiffness=law.linear_stiffness[k],
-                damping=law.damping[k],
-            ),
-            parent,
-            joint,
-        )
-        parent = name
+    add_neck_and_head(
+        tree,
+        c,
+        law,
+        "upper_body",
+        head_mass=params.head_mass,
+        head_inertia=params.head_inertia,
+        vertebra_mass=params.vertebra_mass,
+        vertebra_inertia=params.vertebra_inertia,
+    )
     _name_points(asm)
     asm.declare_outputs(
         "occupant",
@@ -157,3 +142,43 @@ def _name_points(asm: Assembly) -> None:
         asm.add_site(name, site)
     # the chest is a patch, not a plane: from the chin's design height down the sternum
     asm.add_surface("chest", Surface(NAME, "upper_body", c.torso_front, CHEST_EXTENT))
+
+
+def add_neck_and_head(
+    tree: Tree,
+    c: CabinGeometry,
+    law: NeckLaw,
+    parent: str,
+    *,
+    head_mass: float,
+    head_inertia: float,
+    vertebra_mass: float,
+    vertebra_inertia: float,
+) -> None:
+    """The four vertebrae and the head on revolute joints at ``c.neck_joints``, from the link
+    ``parent`` (the torso, or a driven T1), with the joints' springs and dampers of ``law``.
+    Masses [kg], inertias about the COM [kg m^2]."""
+    for k in range(NECK_JOINTS):
+        is_head = k == NECK_JOINTS - 1
+        joint = c.neck_joints[k]
+        if is_head:
+            mass, com, inertia = head_mass, c.head_com - joint, head_inertia
+        else:
+            mass = vertebra_mass
+            com = 0.5 * (c.neck_joints[k + 1] - joint)
+            inertia = vertebra_inertia
+        name = "head" if is_head else f"vertebra_{k + 1}"
+        tree.add(
+            Link(
+                name,
+                exu.JointType.RevoluteZ,
+                mass=mass,
+                com=com,
+                inertia=inertia,
+                stiffness=law.linear_stiffness[k],
+                damping=law.damping[k],
+            ),
+            parent,
+            joint,
+        )
+        parent = name

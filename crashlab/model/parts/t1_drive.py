@@ -20,6 +20,7 @@ from crashlab.errors import ModelError
 from crashlab.model.assembly import Assembly, Link, Site, Tree
 from crashlab.model.neck import NeckLaw, neck_law
 from crashlab.model.params import scenario_field
+from crashlab.model.parts.occupant import add_neck_and_head
 from crashlab.model.t1_motion import AXES, T1Motion
 
 NAME = "occupant"
@@ -76,29 +77,16 @@ def add_bodies(asm: Assembly, params: Params) -> Tree:
     tree.add(Link("t1_x", exu.JointType.PrismaticX), None, c.t1)
     tree.add(Link("t1_z", exu.JointType.PrismaticY), "t1_x", c.t1)
     tree.add(Link("t1", exu.JointType.RevoluteZ), "t1_z", c.t1)
-    parent = "t1"
-    for k, name in enumerate(NECK_LINKS):
-        joint = c.neck_joints[k]
-        if name == "head":
-            mass, com, inertia = params.head_mass, c.head_com - joint, params.head_inertia
-        else:
-            mass = params.vertebra_mass
-            com = 0.5 * (c.neck_joints[k + 1] - joint)
-            inertia = params.vertebra_inertia
-        tree.add(
-            Link(
-                name,
-                exu.JointType.RevoluteZ,
-                mass=mass,
-                com=com,
-                inertia=inertia,
-                stiffness=law.linear_stiffness[k],
-                damping=law.damping[k],
-            ),
-            parent,
-            joint,
-        )
-        parent = name
+    add_neck_and_head(
+        tree,
+        c,
+        law,
+        "t1",
+        head_mass=params.head_mass,
+        head_inertia=params.head_inertia,
+        vertebra_mass=params.vertebra_mass,
+        vertebra_inertia=params.vertebra_inertia,
+    )
     asm.initial_velocity[NAME] = 0.0
     asm.add_site("head", Site(NAME, "head", c.head_com, c.head_radius))
     asm.add_site("t1", Site(NAME, "t1", c.t1))
