@@ -48,20 +48,6 @@ EVENT_TAIL = 4
 GUIDE_MARGIN = 2e-3
 GUIDE_REST_SPEED = 0.1
 
-# Contact gating: a one-sided contact whose gap stays open over the next step exerts exactly
-# zero force (Eq. 14, s(d) = 0 for d <= 0), so it is switched off (activeConnector) and costs
-# no marker evaluations; half the contact-steps of the rear 33 km/h run are open, and the run
-# is bit for bit the same (benchmarks/bench_speed.py). A contact is switched on again before
-# its gap can close: the next check comes after half the time the gap needs to shrink to
-# GATE_MARGIN at its measured closing speed plus GATE_SPEED, accelerating at GATE_ACCELERATION
-# (about 200 g: ten times the vehicles' and the head's peaks in the shipped scenarios).
-GATE_MARGIN = 2e-3  # [m]
-GATE_SPEED = 1.0  # [m/s]
-GATE_ACCELERATION = 2000.0  # [m/s^2]
-GATE_CLOSED_RECHECK = 5e-3  # [s] a touching contact is checked for opening this often
-GATE_MAX_INTERVAL = 20e-3  # [s]
-
-
 @dataclass
 class RawSolution:
     """Sensor data straight from Exudyn: arrays with time in column 0, SI units."""
@@ -190,61 +176,6 @@ def impact_settings(scenario) -> tuple[exu.SimulationSettings, exu.DynamicSolver
     return settings, SOLVERS[method]
 
 
-class _ContactGate:
-    """Switches open one-sided contacts off while their gap cannot close (see GATE_*)."""
-
-    def __init__(self, model: CrashModel):
-        self.contacts = [
-            (item, model.laws[name].reference)
-            for name, item in model.connectors.items()
-            if name in model.laws and model.laws[name].kind == "contact"
-        ]
-        n = len(self.contacts)
-        self.active = [True] * n
-        self.next_check = [-math.inf] * n
-        self.last = [(math.nan, math.nan)] * n  # (time, gap) of the last check
-        self.checks = 0
-        self.open_steps = 0
-        self.misses = 0  # an open contact found penetrating: its force was missed
-
-    def update(self, mbs: exu.MainSystem, t: float, h: float) -> None:
-        """Before the step from ``t`` [s] of length ``h`` [s] (the state is at ``t``)."""
-        distance = exu.OutputVariableType.Distance
-        for k, (item, reference) in enumerate(self.contacts):
-            if t >= self.next_check[k]:
-                gap = float(mbs.GetObjectOutput(item, distance)) - reference
-                self.checks += 1
-                t_last, gap_last = self.last[k]
-                first = not math.isfinite(gap_last) or t <= t_last
-                closing = 0.0 if first else max((gap_last - gap) / (t - t_last), 0.0)
-                self.last[k] = (t, gap)
-                speed = closing + GATE_SPEED
-                reach = speed * h + GATE_ACCELERATION * h * h  # how far it can close this step
-                open_ = gap > GATE_MARGIN + 2.0 * reach
-                if not self.active[k] and gap <= 0.0:
-                    self.misses += 1
-                if open_:
-                    room = gap - GATE_MARGIN - 2.0 * reach
-                    a = GATE_ACCELERATION
-                    time_to_close = (math.sqrt(speed * speed + 2.0 * a * room) - speed) / a
-                    wait = min(0.5 * time_to_close, GATE_MAX_INTERVAL)
-                    # a fresh contact is checked again next step to measure its closing speed
-                    self.next_check[k] = t + (0.0 if first else wait)
-                else:
-                    self.next_check[k] = t + GATE_CLOSED_RECHECK
-                if open_ == self.active[k]:
-                    mbs.SetObjectParameter(item, "activeConnector", not open_)
-                    self.active[k] = not open_
-            self.open_steps += not self.active[k]
-
-    def restore(self, mbs: exu.MainSystem) -> None:
-        """Every contact active again (the model as built)."""
-        for k, (item, _) in enumerate(self.contacts):
-            if not self.active[k]:
-                mbs.SetObjectParameter(item, "activeConnector", True)
-                self.active[k] = True
-
-
 class _EventStepper:
     """Chooses the next step [s]: fine near the active headrest's events (see EVENT_*)."""
 
@@ -340,8 +271,6 @@ def solve(model: CrashModel) -> RawSolution:
     sensor = model.sensors["headrest_sensor"]
     v1 = model.tree_nodes["vehicle_1"]
     pitch_index = model.trees["vehicle_1"].index["vehicle_1_body"]
-    # explicit methods choose their own steps (or need every contact for their error estimate)
-    gate = _ContactGate(model) if implicit else None
     stepper = _EventStepper(controller, sc["solver.step"], enabled=implicit)
     guide_index = model.trees["vehicle_1"].index.get("headrest")
     if stepper.enabled and guide_index is not None:
@@ -363,8 +292,6 @@ def solve(model: CrashModel) -> RawSolution:
         if not math.isfinite(longitudinal):
             return False  # stops the solver; reported as a blow-up below
         controller.update(t - h, longitudinal)
-        if gate is not None:
-            gate.update(mbs, t - h, max(h, stepper.coarse))  # the next step may be coarse
         return True
 
     def post_newton(mbs, t):
@@ -404,18 +331,13 @@ def solve(model: CrashModel) -> RawSolution:
             # Ctrl-C lands in a user function; Exudyn reports it as a solver error
             raise KeyboardInterrupt from None
         ok, failure = False, f"solver stopped: {error}"
-    finally:
-        if gate is not None:
-            gate.restore(mbs)
     wall["solve"] = wallclock.perf_counter() - t1
 
     data = {name: np.array(mbs.GetSensorStoredData(s)) for name, s in model.sensors.items()}
+    # the contacts', belts' and road's forces and lengths, from the stored coordinates
+    data.update(model.forces.record(data))
     history = np.array(controller.history) if controller.history else np.zeros((0, 4))
     stats = _solver_stats(mbs, sc["solver.method"])
-    if gate is not None:
-        stats["contact_gate_checks"] = gate.checks
-        stats["contact_gate_open_steps"] = gate.open_steps
-        stats["contact_gate_misses"] = gate.misses
     if stepper.enabled:
         stats["event_fine_steps"] = stepper.fine_steps
         stats["event_repeated_steps"] = stepper.repeated_steps

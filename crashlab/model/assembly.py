@@ -30,6 +30,14 @@ import numpy as np
 
 from crashlab.errors import ModelError
 from crashlab.model.contact import FoamCurve, contact_force
+from crashlab.model.forces import (
+    Anchor,
+    ForceElements,
+    RoadElement,
+    RoadForce,
+    SpringElement,
+    Tension,
+)
 from crashlab.model.geometry import CabinGeometry, Plane, VehicleGeometry, rotate
 from crashlab.model.headrest import HeadrestController
 from crashlab.model.pulse import Pulse
@@ -220,7 +228,7 @@ class CrashModel:
     trees: dict[str, Tree]
     tree_objects: dict[str, int]
     tree_nodes: dict[str, int]
-    connectors: dict[str, int]  # name -> connector object: contacts, belts, road
+    forces: ForceElements  # contacts, belts, road: one Exudyn object (crashlab.model.forces)
     sensors: dict[str, int]
     controller: HeadrestController
     striker_direction: float  # +1 striker heads +x (rear impact), -1 heads -x (frontal)
@@ -247,59 +255,18 @@ def eq14_law(stiffness: float, damping: float, width: float, kind: str) -> Conta
     return law
 
 
-def contact_user_function(
+def contact_tension(
     stiffness: float, damping: float, width: float, kind: str, law: ContactLaw | None = None
-):
-    """Exudyn spring-damper force of a contact (the connector's length is the gap): Eq. 14,
-    or ``law`` (a foam pad's curve) when given."""
+) -> Tension:
+    """Tension [N] of a contact's spring element (its length minus the reference is the gap
+    [m]): Eq. 14, or ``law`` (a foam pad's curve) when given. A contact pushes: the tension
+    is minus the compressive force."""
     push = law or eq14_law(stiffness, damping, width, kind)
 
-    def spring_force(mbs, t, item, deltaL, deltaL_t, k, d, f):  # noqa: N803 (Exudyn's names)
-        # deltaL is the gap; the connector force is tension-positive, a contact pushes
-        return -push(-deltaL, -deltaL_t)
+    def tension(gap: float, gap_rate: float) -> float:
+        return -push(-gap, -gap_rate)
 
-    return spring_force
-
-
-def _bounded_contact_user_function(
-    stiffness: float,
-    damping: float,
-    width: float,
-    kind: str,
-    markers: tuple[int, int, int],
-    extent: tuple[float, float],
-    law: ContactLaw | None = None,
-):
-    """A contact on a surface patch: only while the point's slide along the surface, measured
-    from its design foot (the tangent is the normal turned +90 deg), lies within ``extent``
-    [m]. An infinite plane would catch the chin behind the chest in extension, or the head
-    on the seat back's plane above the seat back."""
-    push = law or eq14_law(stiffness, damping, width, kind)
-    far_marker, point_marker, foot_marker = markers
-    low, high = extent
-    position = exu.OutputVariableType.Position
-
-    def spring_force(mbs, t, item, deltaL, deltaL_t, k, d, f):  # noqa: N803 (Exudyn's names)
-        if deltaL >= 0.0:  # not touching: skip the marker look-ups
-            return 0.0
-        if mbs.variables.get(SETTLING, False):
-            # the static settle: the occupant rests on its patches at design, but Newton's
-            # iterates may stray off them; the unbounded plane brings them back (measured:
-            # the sleds' settle went to a head 34 m below the car with the patches on)
-            return -push(-deltaL, -deltaL_t)
-        far = mbs.GetMarkerOutput(far_marker, position)
-        point = mbs.GetMarkerOutput(point_marker, position)
-        foot = mbs.GetMarkerOutput(foot_marker, position)
-        nx, ny = point[0] - far[0], point[1] - far[1]
-        norm = math.hypot(nx, ny)
-        if not norm > 0.0:  # a blown-up state (NaN): the solver reports it
-            return 0.0
-        slide = ((point[0] - foot[0]) * -ny + (point[1] - foot[1]) * nx) / norm
-        if not low <= slide <= high:
-            return 0.0
-        return -push(-deltaL, -deltaL_t)
-
-    return spring_force
+    return tension
 
 
 class Assembly:
@@ -330,7 +297,7 @@ class Assembly:
         self.tree_nodes: dict[str, int] = {}
         self.surfaces: dict[str, Surface] = {}
         self.sites: dict[str, Site] = {}
-        self.connectors: dict[str, int] = {}
+        self.forces = ForceElements(self.trees, SETTLING)
         self.laws: dict[str, ConnectorLaw] = {}
         self.head_loads: list[HeadLoad] = []
         self.sensors: dict[str, int] = {}
@@ -411,15 +378,46 @@ class Assembly:
             )
         )
 
-    def add_connector(self, name: str, item: Any, law: ConnectorLaw | None = None) -> int:
-        """Add an Exudyn connector (an item interface object) whose force is recorded; with
-        ``law`` its stored energy enters the energy balance."""
-        self._unique(name, self.connectors, "connector")
-        number = self.mbs.AddObject(item)
-        self.connectors[name] = number
-        if law is not None:
-            self.laws[name] = law
-        return number
+    def anchor(self, tree: str, link: str, point: np.ndarray) -> Anchor:
+        """A point at ``point`` (model frame at design) fixed to ``link`` of ``tree``."""
+        t = self.trees[tree]
+        x, y = t.local(link, point)
+        return Anchor(tree, t.index[link], (float(x), float(y)))
+
+    def add_spring(
+        self,
+        name: str,
+        far: Anchor,
+        point: Anchor,
+        reference: float,
+        tension: Tension,
+        law: ConnectorLaw,
+        patch: tuple[Anchor, float, float] | None = None,
+    ) -> None:
+        """A spring-damper force element from ``far`` to ``point`` (see
+        ``crashlab.model.forces``); ``law`` gives its stored energy (recorded as ``name``:
+        tension [N], ``name_length`` [m])."""
+        self._check_forces(name)
+        self.forces.add_spring(
+            SpringElement(
+                name, far, point, reference, tension, patch, touching_only=law.kind == "contact"
+            )
+        )
+        self.laws[name] = law
+
+    def add_road(
+        self, name: str, tree: str, link: str, point: np.ndarray, force: RoadForce, law
+    ) -> None:
+        """A road force element on the wheel centre ``point`` (see ``crashlab.model.forces``)."""
+        self._check_forces(name)
+        self.forces.add_road(RoadElement(name, self.anchor(tree, link, point), force))
+        self.laws[name] = law
+
+    def _check_forces(self, name: str) -> None:
+        self._check_open()
+        self.mbs  # noqa: B018 (forces come after bodies: the trees are closed)
+        if name in self.laws:
+            raise ModelError(f"two parts add a force element named {name!r}")
 
     def add_contact(
         self,
@@ -431,7 +429,7 @@ class Assembly:
         smoothing_width: float,
         smoothing: str,
         curve: FoamCurve | None = None,
-    ) -> int:
+    ) -> None:
         """Eq. 14 contact of ``site`` (a point or a sphere) with ``surface``, or the foam law
         of ``curve`` when given (stiffness and damping then unused); pushes only.
 
@@ -450,22 +448,19 @@ class Assembly:
         foot = point - (gap + radius) * plane.normal
         far = foot - FAR_DISTANCE * plane.normal
         k, c, width, kind = stiffness, damping, smoothing_width, smoothing
-        far_marker = self.marker(surface.tree, surface.link, far)
-        point_marker = self.marker(site.tree, site.link, point)
+        far_anchor = self.anchor(surface.tree, surface.link, far)
+        point_anchor = self.anchor(site.tree, site.link, point)
         push = None if curve is None else curve.contact_force
         patch = None
-        if surface.extent is None:
-            user = contact_user_function(k, c, width, kind, push)
-        else:
-            # the extent is measured from the plane's point; the user function measures the
-            # slide from this point's foot
+        bounds = None
+        if surface.extent is not None:
+            # the extent is measured from the plane's point; the element measures the slide
+            # from this point's foot. On a patch only: an infinite plane would catch the chin
+            # behind the chest in extension, or the head on the seat back's plane above it
             tangent = np.array([-plane.normal[1], plane.normal[0]])
             offset = float(np.dot(foot - plane.point, tangent))
             extent = (surface.extent[0] - offset, surface.extent[1] - offset)
-            foot_marker = self.marker(surface.tree, surface.link, foot)
-            user = _bounded_contact_user_function(
-                k, c, width, kind, (far_marker, point_marker, foot_marker), extent, push
-            )
+            bounds = (self.anchor(surface.tree, surface.link, foot), extent[0], extent[1])
             patch = Patch(
                 surface.tree, surface.link, far, foot, site.tree, site.link, point, extent
             )
@@ -481,18 +476,14 @@ class Assembly:
         )
         if (site.tree, site.link) == ("occupant", "head"):
             self.head_loads.append(HeadLoad(name, surface.tree, surface.link, far, point))
-        return self.add_connector(
+        self.add_spring(
             name,
-            eii.ObjectConnectorSpringDamper(
-                name=name,
-                markerNumbers=[far_marker, point_marker],
-                referenceLength=FAR_DISTANCE + radius,
-                stiffness=k,
-                damping=c,
-                springForceUserFunction=user,
-                visualization=eii.VSpringDamper(show=False),
-            ),
+            far_anchor,
+            point_anchor,
+            FAR_DISTANCE + radius,
+            contact_tension(k, c, width, kind, push),
             law,
+            bounds,
         )
 
     def add_acceleration_sensor(self, name: str, tree: str, link: str, point: np.ndarray) -> int:
@@ -542,23 +533,9 @@ class Assembly:
                     storeInternal=True,
                     writeToFile=False,
                 )
-        for name, item in self.connectors.items():
-            road = self.laws.get(name) is not None and self.laws[name].kind == "road"
-            # spring-dampers: scalar tension (ForceLocal); road connectors: force vector
-            force = exu.OutputVariableType.Force if road else exu.OutputVariableType.ForceLocal
-            # connector length (or displacement vector): for energy bookkeeping
-            length = (
-                exu.OutputVariableType.Displacement if road else exu.OutputVariableType.Distance
-            )
-            for key, variable in ((name, force), (f"{name}_length", length)):
-                sensors[key] = eii.SensorObject(
-                    objectNumber=item,
-                    outputVariableType=variable,
-                    storeInternal=True,
-                    writeToFile=False,
-                )
         for key, item in sensors.items():
             self.add_sensor(key, item)
+        self.forces.add_to_system(mbs, self.tree_nodes)
         mbs.Assemble()
         self._finished = True
         scenario = self.scenario
@@ -571,7 +548,7 @@ class Assembly:
             trees=self.trees,
             tree_objects=self.tree_objects,
             tree_nodes=self.tree_nodes,
-            connectors=self.connectors,
+            forces=self.forces,
             sensors=self.sensors,
             controller=self.controller,
             striker_direction=self.striker_direction,

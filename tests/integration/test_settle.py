@@ -6,7 +6,6 @@ nothing happens in a 0.3 s run: whatever moves is a settling error.
 
 from __future__ import annotations
 
-import exudyn as exu
 import numpy as np
 import pytest
 
@@ -61,38 +60,27 @@ def _occupant_weight(run) -> float:
     return g * sum(link.mass for link in run.model.trees["occupant"].links)
 
 
-def _occupant_connectors(run):
-    """Connectors acting between the occupant and something else (seat, belts, cabin)."""
-    mbs = run.model.mbs
-    occupant = int(run.model.tree_objects["occupant"])
-    out = []
-    for name, obj in run.model.connectors.items():
-        if name.startswith("road_"):
-            continue
-        owners = [
-            int(mbs.GetMarker(m)["objectNumber"])
-            for m in mbs.GetObjectParameter(obj, "markerNumbers")
-        ]
-        if owners[1] == occupant and owners[0] != occupant:
-            out.append((name, obj))
-    return out
+def _occupant_elements(run):
+    """Spring elements (contacts, belts) between the occupant and something else."""
+    return [
+        e.name
+        for e in run.model.forces.springs
+        if e.point.tree == "occupant" and e.far.tree != "occupant"
+    ]
 
 
 def test_external_forces_carry_the_weight_exactly(quiet):
-    """Sum of vertical force components on the occupant from all its external connectors,
-    each along its actual line of action (marker positions from Exudyn), = weight."""
-    mbs = quiet.model.mbs
+    """Sum of vertical force components on the occupant from all its external contacts and
+    belts, each along its actual line of action (tests/unit/test_model_forces.py holds the
+    points to Exudyn's own tree kinematics), = weight."""
+    state = quiet.model.forces.state(quiet.model.mbs)  # the state at the run's end
     vertical = 0.0
-    names = []
-    for name, obj in _occupant_connectors(quiet):
-        m0, m1 = mbs.GetObjectParameter(obj, "markerNumbers")
-        p0 = np.array(mbs.GetMarkerOutput(m0, exu.OutputVariableType.Position))
-        p1 = np.array(mbs.GetMarkerOutput(m1, exu.OutputVariableType.Position))
-        tension = float(np.ravel(mbs.GetObjectOutput(obj, exu.OutputVariableType.ForceLocal))[0])
-        # a tension pulls marker 1 (occupant) toward marker 0
+    names = _occupant_elements(quiet)
+    for name in names:
+        tension, p0, p1 = state[name]
+        # a tension pulls the point (occupant) toward the far point
         force_on_occupant = -tension * (p1 - p0) / np.linalg.norm(p1 - p0)
         vertical += force_on_occupant[1]  # Exudyn y is up
-        names.append(name)
     assert {"seatbelt_torso", "seatbelt_lap", "contact_lower_body_lower_seat_rear"} <= set(names)
     # 1e-4 relative (0.07 N): the static Newton tolerance is 1e-8 relative / 1e-6 N and the
     # state is unchanged after 0.3 s (previous test), so only roundoff is left

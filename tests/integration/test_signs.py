@@ -100,7 +100,7 @@ def test_contacts_only_push(case, request):
         assert run.result.units[column] == "N"
         assert th[column].min() >= 0.0, column
     # also on the solver grid, not just the interpolated output
-    for name in run.model.connectors:
+    for name in run.model.forces.names:
         if name.startswith("contact_"):
             # connectors report tension: a contact is never in tension
             assert run.raw.sensors[name][:, 1].max() <= 0.0, name

@@ -40,7 +40,7 @@ def test_off_by_default_adds_nothing():
             continue
         model = build_model(scenario)
         assert model.params["thigh_cushion"].enabled is False, path.name
-        assert "contact_thigh_cushion" not in model.connectors
+        assert "contact_thigh_cushion" not in model.forces.names
 
 
 def test_pushes_only_and_lets_go():

@@ -9,10 +9,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import exudyn.itemInterface as eii
 import numpy as np
 
-from crashlab.model.assembly import FAR_DISTANCE, Assembly, ConnectorLaw, contact_user_function
+from crashlab.model.assembly import FAR_DISTANCE, Assembly, ConnectorLaw, contact_tension
 from crashlab.model.params import scenario_field
 
 
@@ -33,25 +32,26 @@ def add(asm: Assembly, params: Params) -> None:
     ):
         site = asm.sites[site_name]
         anchor = site.point + np.array([FAR_DISTANCE, 0.0])  # far ahead: length change = x motion
-        kwargs = {}
         if tension_only:
             # a belt resists forward motion only: a one-sided 'contact' with the far anchor
-            kwargs["springForceUserFunction"] = contact_user_function(k, d, 0.0, "none")
-        name = f"seatbelt_{belt}"
-        asm.add_connector(
-            name,
-            eii.ObjectConnectorSpringDamper(
-                name=name,
-                markerNumbers=[
-                    asm.marker("vehicle_1", "vehicle_1_body", anchor),
-                    asm.marker(site.tree, site.link, site.point),
-                ],
-                referenceLength=FAR_DISTANCE,
-                stiffness=k,
-                damping=d,
-                visualization=eii.VSpringDamper(show=False),
-                **kwargs,
-            ),
+            tension = contact_tension(k, d, 0.0, "none")
+        else:
+            tension = _two_sided(k, d)
+        asm.add_spring(
+            f"seatbelt_{belt}",
+            asm.anchor("vehicle_1", "vehicle_1_body", anchor),
+            asm.anchor(site.tree, site.link, site.point),
+            FAR_DISTANCE,
+            tension,
             ConnectorLaw("belt", k, FAR_DISTANCE, one_sided=tension_only),
         )
     asm.declare_outputs("belt", "seatbelt_torso_force", "seatbelt_lap_force")
+
+
+def _two_sided(stiffness: float, damping: float):
+    """Exudyn's spring-damper law: tension k (L - L0) + d L' [N]."""
+
+    def tension(stretch: float, rate: float) -> float:
+        return stiffness * stretch + damping * rate
+
+    return tension

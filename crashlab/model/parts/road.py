@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import exudyn.itemInterface as eii
 import numpy as np
 
 from crashlab.model.assembly import Assembly, ConnectorLaw
@@ -41,19 +40,13 @@ def add(asm: Assembly, params: Params) -> None:
     tree = asm.trees[name]
     for axle in ("front", "rear"):
         link = f"{name}_{axle}_wheel"
-        ground = asm.fixed_marker(np.array([0.0, 0.0]))
-        wheel = asm.marker(name, link, tree.origin[link])
-        user = road_user_function(radius, k_road, c_road, brake, params.brake_start, friction, bump)
-        asm.add_connector(
+        force = road_force(radius, k_road, c_road, brake, params.brake_start, friction, bump)
+        asm.add_road(
             f"road_{name}_{axle}",
-            eii.ObjectConnectorCartesianSpringDamper(
-                name=f"road_{name}_{axle}",
-                markerNumbers=[ground, wheel],
-                stiffness=[0.0, k_road, 0.0],
-                damping=[0.0, c_road, 0.0],
-                springForceUserFunction=user,
-                visualization=eii.VCartesianSpringDamper(show=False),
-            ),
+            name,
+            link,
+            tree.origin[link],
+            force,
             ConnectorLaw("road", k_road, radius, bump=bump),
         )
 
@@ -78,7 +71,7 @@ def road_surface(x: np.ndarray, bump: tuple[float, float, float]) -> np.ndarray:
     return np.where(inside, 0.5 * height * (1.0 - np.cos(phase)), 0.0)
 
 
-def road_user_function(
+def road_force(
     radius: float,
     stiffness: float,
     damping: float,
@@ -87,14 +80,15 @@ def road_user_function(
     friction: float,
     bump: tuple[float, float, float] = (0.0, 0.0, 1.0),
 ):
-    """Exudyn Cartesian spring-damper force of one axle on the road [N]."""
-    zero = [0.0, 0.0, 0.0]
+    """Force (x, y) [N] of one axle's road element (a Cartesian spring-damper from the ground
+    origin to the wheel centre: the wheel gets minus this) from the time [s] and the wheel
+    centre's position [m] and velocity [m/s]."""
+    zero = (0.0, 0.0)
 
-    def road_force(mbs, t, item, displacement, velocity, k, d, offset):
-        # the ground marker is at the origin: displacement is the wheel centre's position
-        surface, slope = road_height(displacement[0], bump)
-        penetration = radius - (displacement[1] - surface)
-        rate = -(velocity[1] - slope * velocity[0])
+    def force(t: float, x: float, y: float, vx: float, vy: float) -> tuple[float, float]:
+        surface, slope = road_height(x, bump)
+        penetration = radius - (y - surface)
+        rate = -(vy - slope * vx)
         normal = contact_force(penetration, rate, stiffness, damping, 0.0, "none")
         if normal == 0.0:
             return zero
@@ -102,8 +96,7 @@ def road_user_function(
         longitudinal = slope * normal
         if brake and t >= brake_start:
             # Coulomb friction regularised over 0.1 m/s so the vehicle stops without chatter
-            longitudinal += friction * normal * math.tanh(velocity[0] / 0.1)
-        # Cartesian connector force acts on marker 1 (the wheel) with the opposite sign
-        return [longitudinal, -normal, 0.0]
+            longitudinal += friction * normal * math.tanh(vx / 0.1)
+        return (longitudinal, -normal)
 
-    return road_force
+    return force
