@@ -97,12 +97,16 @@ def main() -> None:
 
     rows: dict[str, list[dict]] = {"peer": [], "after": [], "before": []}
     print(f"load at start {load():.2f}; crashlab overrides {args.overrides or 'none'}")
-    print(f"{'round':>5} {'who':>6} {'cpu s':>7} {'wall s':>7} {'cpu/peer':>9} {'wall/peer':>9} load")
+    print(
+        f"{'round':>5} {'who':>6} {'cpu s':>7} {'wall s':>7} {'cpu/peer':>9} {'wall/peer':>9} load"
+    )
     for k in range(args.repeat):
         p = peer()
         p["load"] = load()
         rows["peer"].append(p)
-        print(f"{k:5d} {'peer':>6} {p['cpu']:7.3f} {p['wall']:7.3f} {'':>9} {'':>9} {p['load']:.2f}")
+        print(
+            f"{k:5d} {'peer':>6} {p['cpu']:7.3f} {p['wall']:7.3f} {'':>9} {'':>9} {p['load']:.2f}"
+        )
         for who, source in (("after", None), ("before", before)):
             if who == "before" and before is None:
                 continue
@@ -117,8 +121,12 @@ def main() -> None:
     for who in ("after", "before"):
         if not rows[who]:
             continue
-        cpu = statistics.median(r["cpu"] / p["cpu"] for r, p in zip(rows[who], rows["peer"]))
-        wall = statistics.median(r["wall"] / p["wall"] for r, p in zip(rows[who], rows["peer"]))
+        cpu = statistics.median(
+            r["cpu"] / p["cpu"] for r, p in zip(rows[who], rows["peer"], strict=True)
+        )
+        wall = statistics.median(
+            r["wall"] / p["wall"] for r, p in zip(rows[who], rows["peer"], strict=True)
+        )
         stats = rows[who][-1]["stats"]
         print(
             f"  {who:>6}: settle+solve CPU {statistics.median(r['cpu'] for r in rows[who]):.3f} s"

@@ -48,6 +48,7 @@ EVENT_TAIL = 4
 GUIDE_MARGIN = 2e-3
 GUIDE_REST_SPEED = 0.1
 
+
 @dataclass
 class RawSolution:
     """Sensor data straight from Exudyn: arrays with time in column 0, SI units."""

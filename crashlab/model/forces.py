@@ -111,6 +111,7 @@ class ForceElements:
         self.settling_key = settling_key
         self.object_number: int | None = None
         self._specs: dict[str, _TreeSpec] = {}
+        self._plan: list = []
         self.size = 0
 
     @property
@@ -148,6 +149,24 @@ class ForceElements:
             )
             start += len(links)
         self.size = start
+        # per tree: (name, base, per link (parent, joint, offset x, y, rotation, coordinate))
+        self._plan = [
+            (
+                name,
+                spec.base,
+                [
+                    (
+                        spec.parent[i],
+                        spec.joint[i],
+                        *spec.offset[i],
+                        spec.rotation[i],
+                        spec.start + i,
+                    )
+                    for i in range(len(spec.parent))
+                ],
+            )
+            for name, spec in self._specs.items()
+        ]
         if not self.springs and not self.roads:
             return
         self.object_number = mbs.AddObject(
@@ -181,19 +200,18 @@ class ForceElements:
     def _frames(self, q, q_t) -> dict[str, tuple[list[float], ...]]:
         """Per tree: link origin x, y, angle cosine, sine, origin velocity x, y, angular
         velocity, and each link's joint axis (x, y) (prismatic) in the model frame."""
+        q = q.tolist() if hasattr(q, "tolist") else list(q)  # plain floats: faster below
+        q_t = q_t.tolist() if hasattr(q_t, "tolist") else list(q_t)
+        cos, sin = math.cos, math.sin
         out = {}
-        for name, spec in self._specs.items():
-            n = len(spec.parent)
+        for name, (bx, by), links in self._plan:
+            n = len(links)
             ox, oy, cs, sn = [0.0] * n, [0.0] * n, [1.0] * n, [0.0] * n
             vx, vy, w, ax, ay = [0.0] * n, [0.0] * n, [0.0] * n, [0.0] * n, [0.0] * n
             angle = [0.0] * n
-            s0 = spec.start
-            for i in range(n):
-                p = spec.parent[i]
-                jx, jy = spec.offset[i]
+            for i, (p, joint, jx, jy, rotation, k) in enumerate(links):
                 if p < 0:
-                    px, py = spec.base
-                    pa, pc, ps, pvx, pvy, pw = 0.0, 1.0, 0.0, 0.0, 0.0, 0.0
+                    px, py, pa, pc, ps, pvx, pvy, pw = bx, by, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0
                 else:
                     px, py, pa, pc, ps = ox[p], oy[p], angle[p], cs[p], sn[p]
                     pvx, pvy, pw = vx[p], vy[p], w[p]
@@ -201,18 +219,17 @@ class ForceElements:
                 ry = ps * jx + pc * jy
                 x, y = px + rx, py + ry
                 ux, uy = pvx - pw * ry, pvy + pw * rx
-                a = pa + spec.rotation[i]
-                qi, qdi = float(q[s0 + i]), float(q_t[s0 + i])
-                joint = spec.joint[i]
+                a = pa + rotation
+                qi, qdi = q[k], q_t[k]
                 if joint == REVOLUTE:
                     a += qi
-                    c, s = math.cos(a), math.sin(a)
+                    c, s = cos(a), sin(a)
                     wi = pw + qdi
                 else:
                     if a == pa:
                         c, s = pc, ps
                     else:
-                        c, s = math.cos(a), math.sin(a)
+                        c, s = cos(a), sin(a)
                     if joint == PRISMATIC_X:
                         axx, axy = c, s
                     else:
