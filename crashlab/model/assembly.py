@@ -6,13 +6,15 @@ here. Two phases, in the order of the parts list:
 1. **Bodies.** Parts add kinematic trees and links (``add_tree``, ``Tree.add``), rigid payload
    on links (``attach``), and name the surfaces and points others may act on
    (``add_surface``, ``add_site``: MJCF's geoms and sites). Nothing is in Exudyn yet.
-2. **Forces.** The first marker a part asks for puts every tree into the Exudyn system
-   (Exudyn's ``ObjectKinematicTree`` takes its links at once); from then on a part that adds a
-   link is refused. Parts add connectors (``add_contact``, ``add_connector``), loads and
-   sensors; each connector registers the law that gives its stored energy.
+2. **Forces.** The first marker or force element a part asks for puts every tree into the
+   Exudyn system (Exudyn's ``ObjectKinematicTree`` takes its links at once); from then on a
+   part that adds a link is refused. Parts add force elements (``add_contact``,
+   ``add_spring``, ``add_road``: evaluated from the trees' coordinates, see
+   ``crashlab.model.forces``), other Exudyn items, loads and sensors; each force element
+   registers the law that gives its stored energy.
 
-``finish`` adds the recorded coordinates and connector sensors, assembles the system and
-returns the frozen :class:`CrashModel` (Drake's ``Finalize``): after it nothing is added.
+``finish`` adds the recorded coordinates and the force elements' object, assembles the system
+and returns the frozen :class:`CrashModel` (Drake's ``Finalize``): after it nothing is added.
 
 Exudyn's camelCase API stays in this module and in the parts.
 """
@@ -515,7 +517,7 @@ class Assembly:
 
     # ---- finish ---------------------------------------------------------------------------
     def finish(self) -> CrashModel:
-        """Record every tree's coordinates and every connector, assemble, freeze."""
+        """Record every tree's coordinates, add the force elements, assemble, freeze."""
         self._check_open()
         mbs = self.mbs
         if self.controller is None:

@@ -2,13 +2,15 @@
 
 Planar (sagittal) model. Exudyn's x-y plane is the vehicle's x-z plane: Exudyn y is up.
 Each vehicle and the occupant is an ``ObjectKinematicTree`` (minimal coordinates, so every
-Exudyn solver can integrate it); contacts, belts and the road are connectors between tree
-markers. Vehicle 1 (struck, with occupant) always faces +x.
+Exudyn solver can integrate it); contacts, belts and the road are force elements between
+points on the trees, evaluated together from the trees' coordinates (``crashlab.model.forces``).
+Vehicle 1 (struck, with occupant) always faces +x.
 
 The parts (``crashlab.model.parts``, one module each) add their bodies first, then their
 forces and sensors (see ``crashlab.model.assembly``): a new part is one module and one line in
 :data:`PARTS`. The order is the order of the items in the Exudyn system, which fixes the
-order in which their forces are summed: the shipped results depend on it to the last bit.
+order in which their forces are summed (the force elements in the order the parts add them):
+the shipped results depend on it to the last bit.
 """
 
 from __future__ import annotations
