@@ -70,7 +70,8 @@ def history_differences(run: Run, name: str) -> dict[str, float]:
     # columns added after the golden reference was recorded: the animation's vehicle positions
     # (issue 14); any other change of the recorded columns is caught
     added = {f"history/{c}" for c in ADDED_SINCE_GOLDEN if c in histories.columns}
-    assert set(new) - added == set(stored.files), "recorded columns changed"
+    # (a reference re-recorded since holds them too, and they are compared like the rest)
+    assert set(new) - added == set(stored.files) - added, "recorded columns changed"
     out = {}
     for column in stored.files:
         ref, value = stored[column], new[column]
