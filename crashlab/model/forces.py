@@ -265,35 +265,42 @@ class ForceElements:
             q_t = sensors[f"{name}_q_t"][:steps, 1:]
             frames[name] = tree_frames(tree, q, q_t)
         out = {}
-        for e in self.springs:
-            far, v_far = self._point_series(frames, e.far)
-            point, v_point = self._point_series(frames, e.point)
-            d = point - far
-            length = np.hypot(d[:, 0], d[:, 1])
-            rate = np.sum((v_point - v_far) * d, axis=1) / length
-            delta = length - e.reference
-            tension = np.zeros(steps)
-            on = np.ones(steps, dtype=bool)
-            if e.touching_only:
-                on = delta < 0.0
-            if e.patch is not None:
-                foot, _ = self._point_series(frames, e.patch[0])
-                along = (point[:, 0] - foot[:, 0]) * -d[:, 1] + (point[:, 1] - foot[:, 1]) * d[:, 0]
-                slide = along / length
-                on &= (slide >= e.patch[1]) & (slide <= e.patch[2])
-            for k in np.flatnonzero(on):
-                tension[k] = e.tension(float(delta[k]), float(rate[k]))
-            out[e.name] = np.column_stack([time, tension])
-            out[f"{e.name}_length"] = np.column_stack([time, length])
-        for r in self.roads:
-            position, velocity = self._point_series(frames, r.wheel)
-            force = np.zeros((steps, 3))
-            for k in range(steps):
-                force[k, :2] = r.force(
-                    float(time[k]), position[k, 0], position[k, 1], velocity[k, 0], velocity[k, 1]
-                )
-            out[r.name] = np.column_stack([time, force])
-            out[f"{r.name}_length"] = np.column_stack([time, position, np.zeros(steps)])
+        # a blown-up run (inf or NaN coordinates, reported by the solve) records NaN quietly
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            for e in self.springs:
+                far, v_far = self._point_series(frames, e.far)
+                point, v_point = self._point_series(frames, e.point)
+                d = point - far
+                length = np.hypot(d[:, 0], d[:, 1])
+                rate = np.sum((v_point - v_far) * d, axis=1) / length
+                delta = length - e.reference
+                tension = np.zeros(steps)
+                on = np.ones(steps, dtype=bool)
+                if e.touching_only:
+                    on = delta < 0.0
+                if e.patch is not None:
+                    foot, _ = self._point_series(frames, e.patch[0])
+                    off = point - foot
+                    along = off[:, 0] * -d[:, 1] + off[:, 1] * d[:, 0]
+                    slide = along / length
+                    on &= (slide >= e.patch[1]) & (slide <= e.patch[2])
+                for k in np.flatnonzero(on):
+                    tension[k] = e.tension(float(delta[k]), float(rate[k]))
+                out[e.name] = np.column_stack([time, tension])
+                out[f"{e.name}_length"] = np.column_stack([time, length])
+            for r in self.roads:
+                position, velocity = self._point_series(frames, r.wheel)
+                force = np.zeros((steps, 3))
+                for k in range(steps):
+                    force[k, :2] = r.force(
+                        float(time[k]),
+                        position[k, 0],
+                        position[k, 1],
+                        velocity[k, 0],
+                        velocity[k, 1],
+                    )
+                out[r.name] = np.column_stack([time, force])
+                out[f"{r.name}_length"] = np.column_stack([time, position, np.zeros(steps)])
         return out
 
     def _point_series(self, frames: dict, anchor: Anchor) -> tuple[np.ndarray, np.ndarray]:

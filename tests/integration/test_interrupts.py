@@ -23,10 +23,11 @@ from crashlab.errors import ExportError
 ROOT = Path(__file__).resolve().parents[2]
 REAR_33 = ROOT / "scenarios" / "rear_33kmh.yaml"
 FAST = ["collision.duration=0.1 s", "output.kinematics_times=[0.0]", "output.plots=false"]
-# the dynamic settling takes about 1.4 s (500 steps with Python user functions): time to press
-# Ctrl-C inside it
+# the dynamic settling takes about 0.3-0.6 s (500 steps; measured at load 5 after issue 13's
+# force elements, 1.4 s before): time to press Ctrl-C inside it, after its few milliseconds of
+# set-up
 SLOW_SETTLE = [*FAST, "settle.method=dynamic"]
-CTRL_C_AFTER = 0.3  # s into the settling
+CTRL_C_AFTER = 0.1  # s into the settling
 
 
 @pytest.fixture
