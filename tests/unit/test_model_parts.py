@@ -122,7 +122,12 @@ def test_every_signal_is_declared_by_one_part(name):
     """Each part names the signals it produces; the histories are exactly those (and time),
     in the order the golden reference recorded them."""
     stored = np.load(Path(__file__).resolve().parents[1] / "data" / "golden" / "rear_33kmh.npz")
-    golden_order = [k.removeprefix("history/") for k in stored.files if k.startswith("history/")]
+    # a reference re-recorded since issue 14 holds the added columns too: the order is the rest
+    golden_order = [
+        k.removeprefix("history/")
+        for k in stored.files
+        if k.startswith("history/") and k.removeprefix("history/") not in ADDED_SINCE_GOLDEN
+    ]
     run = solve_case(name, ("collision.duration=0.02 s", "output.kinematics_times=[0.01]"))
     columns = list(run.raw_histories.columns)
     declared = [s for signals in run.model.outputs.values() for s in signals]
