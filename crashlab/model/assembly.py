@@ -248,27 +248,23 @@ class CrashModel:
 ContactLaw = Callable[[float, float], float]  # (penetration [m], rate [m/s]) -> push [N]
 
 
-def eq14_law(stiffness: float, damping: float, width: float, kind: str) -> ContactLaw:
-    """The compressive force of Eq. 14 as a function of penetration and its rate."""
-
-    def law(penetration: float, rate: float) -> float:
-        return contact_force(penetration, rate, stiffness, damping, width, kind)
-
-    return law
-
-
 def contact_tension(
     stiffness: float, damping: float, width: float, kind: str, law: ContactLaw | None = None
 ) -> Tension:
     """Tension [N] of a contact's spring element (its length minus the reference is the gap
     [m]): Eq. 14, or ``law`` (a foam pad's curve) when given. A contact pushes: the tension
     is minus the compressive force."""
-    push = law or eq14_law(stiffness, damping, width, kind)
+    if law is not None:
 
-    def tension(gap: float, gap_rate: float) -> float:
-        return -push(-gap, -gap_rate)
+        def tension(gap: float, gap_rate: float) -> float:
+            return -law(-gap, -gap_rate)
 
-    return tension
+        return tension
+
+    def eq14(gap: float, gap_rate: float) -> float:  # one call less in every residual
+        return -contact_force(-gap, -gap_rate, stiffness, damping, width, kind)
+
+    return eq14
 
 
 class Assembly:

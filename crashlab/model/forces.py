@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import exudyn as exu
 import exudyn.itemInterface as eii
@@ -89,6 +89,8 @@ class _TreeSpec:
     offset: list[tuple[float, float]]
     rotation: list[float]
     chain: list[list[int]]  # each link's ancestors, itself first
+    # per link, its ancestors (itself first) as (coordinate index, link, revolute?)
+    columns: list[list[tuple[int, int, bool]]] = field(default_factory=list)
 
 
 def _joint_code(joint: exu.JointType) -> int:
@@ -146,6 +148,10 @@ class ForceElements:
                 offset=[tuple(float(v) for v in tree.joint_offset(i)) for i in range(len(links))],
                 rotation=[float(link.rotation) for link in links],
                 chain=chains,
+                columns=[
+                    [(start + j, j, links[j].joint == exu.JointType.RevoluteZ) for j in chain]
+                    for chain in chains
+                ],
             )
             start += len(links)
         self.size = start
@@ -353,13 +359,11 @@ def _apply(fr, specs, anchor: Anchor, x: float, y: float, fx: float, fy: float, 
     point Jacobian's columns are the prismatic axes and ez x (p - joint origin)."""
     f = fr[anchor.tree]
     ox, oy, ax, ay = f[0], f[1], f[7], f[8]
-    spec = specs[anchor.tree]
-    s0, joint = spec.start, spec.joint
-    for j in spec.chain[anchor.link]:
-        if joint[j] == REVOLUTE:
-            out[s0 + j] += fy * (x - ox[j]) - fx * (y - oy[j])
+    for k, j, revolute in specs[anchor.tree].columns[anchor.link]:
+        if revolute:
+            out[k] += fy * (x - ox[j]) - fx * (y - oy[j])
         else:
-            out[s0 + j] += fx * ax[j] + fy * ay[j]
+            out[k] += fx * ax[j] + fy * ay[j]
 
 
 def _spring(e: SpringElement, fr, specs, out, settling: bool) -> float:
