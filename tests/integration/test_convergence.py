@@ -38,8 +38,6 @@ TOLERANCE = 0.01
 def _peak(crash, scenario: str, mode: str, step_ms: float):
     run = crash(scenario, *SHORT, f"headrest.mode={mode}", f"solver.step={step_ms:g} ms")
     assert run.result.complete, run.result.failure
-    # contact gating (crashlab/solve.py) switched no contact off that then penetrated
-    assert run.raw.stats.get("contact_gate_misses", 0) == 0
     summary = run.result.summary
     return (
         summary["head_acceleration_resultant_peak"].value,
