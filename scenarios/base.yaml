@@ -168,9 +168,17 @@ seatbelt:
 contacts:
   # Table 7; all one-sided (push, never pull), Eq. 14 with the smoothing below.
   head_headrest:
-    stiffness: {value: 8000 N/m, source: "Table 7"}
-    damping: {value: 100 N*s/m, source: "Table 7"}
-    law: eq14                     # eq14 (Table 7 k and b) | foam (the curve below)
+    # Table 7 gives 8000 N/m and 100 N*s/m; with them the head meets the headrest after the
+    # pulse and the passive rear peaks are 35-55% low (penetrations 36-75 mm, which would
+    # bottom out a real pad). Calibrated against the passive rear peaks (Sections 4.2 and 5),
+    # evaluation 36 of 60 (tpe, seed 1) on the Pareto front. Not the tool's "best" (evaluation
+    # 33: 15.9 kN/m, 250 N*s/m, objectives 0.72 / 0.71): there b d' jumps to about 1 kN within
+    # the 5 mm smoothing at touch-down (about 90% of the contact peak is damping) and the head
+    # peak sits on that jump. Here the force peaks about 15 ms after touch-down, on the pad's
+    # compression; penetration 21-44 mm at 20-40 km/h (README).
+    stiffness: {value: 29.194 kN/m, source: "calibrated: crashlab calibrate calibrations/rear_headrest_contact.yaml, objective section5_passive = 0.8893 (weighted RMS deviation in tolerance half-widths of s5_20_passive_peak, s5_31_passive_peak, s5_40_passive_peak); crash_test_33kmh = 0.5845 (weighted RMS deviation in tolerance half-widths of rear_head_peak x2, rear_head_peak_time)"}
+    damping: {value: 131.27 N*s/m, source: "calibrated: crashlab calibrate calibrations/rear_headrest_contact.yaml, objective section5_passive = 0.8893 (weighted RMS deviation in tolerance half-widths of s5_20_passive_peak, s5_31_passive_peak, s5_40_passive_peak); crash_test_33kmh = 0.5845 (weighted RMS deviation in tolerance half-widths of rear_head_peak x2, rear_head_peak_time)"}
+    law: eq14                     # eq14 (the k and b above) | foam (the curve below)
     # law: foam only. A headrest pad's force-deflection curve, then its last slope: Table 7's
     # 8 kN/m up to 40 mm, bottoming beyond (a 50 mm pad densifies at about 80% strain).
     foam_deflection: {value: [0 mm, 40 mm, 50 mm], source: "assumed: Table 7's 8 kN/m over a 50 mm pad that bottoms at 40 mm (used only with law: foam)"}
