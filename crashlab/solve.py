@@ -61,6 +61,19 @@ GATE_ACCELERATION = 2000.0  # [m/s^2]
 GATE_CLOSED_RECHECK = 5e-3  # [s] a touching contact is checked for opening this often
 GATE_MAX_INTERVAL = 20e-3  # [s]
 
+# A settled occupant sits on its seat. At rest under gravity it only sinks into the cushion
+# and the backrest by its weight over their stiffness: measured on every shipped scenario, its
+# pelvis 26-27 mm from its design place relative to vehicle 1, no occupant joint turned by
+# more than 4.1 deg, no force on it (contact or belt) above 0.45 of its weight. Exudyn's
+# converged static solve is not enough: it also converges to states no seated occupant can be
+# in (seen: a sled dragged 6 m by its pulse during the settle left the head 16 m ahead of the
+# seat, 130 kN of neck tension and 270 kN cushion forces, all in balance). Beyond the limits
+# below, the occupant has left its seat, has folded over, or is held by forces its weight
+# cannot explain, and the impact would start from a state that is not a seated rest.
+SETTLE_MAX_SHIFT = 0.10  # [m] pelvis from its seated design place, ~4x the weight's sag
+SETTLE_MAX_ROTATION = math.radians(30.0)  # [rad] any occupant joint, ~7x the measured
+SETTLE_MAX_LOAD = 1.5  # [occupant weights] any single force on the occupant, ~3x the measured
+
 
 @dataclass
 class RawSolution:
@@ -142,7 +155,64 @@ def settle(model: CrashModel, method: str = "static") -> dict[str, np.ndarray]:
         n = len(tree.links)
         settled[name] = q[start : start + n].copy()
         start += n
+    check_settled(model, settled, method)
     return settled
+
+
+def occupant_loads(model: CrashModel) -> dict[str, float]:
+    """Magnitude of every connector force between the occupant and something else (seat,
+    belts, cabin, other trees) in the model's current state [N], as the impact model computes
+    it (contact patches bounded)."""
+    mbs = model.mbs
+    occupant = int(model.tree_objects["occupant"])
+    loads = {}
+    for name, obj in model.connectors.items():
+        owners = [
+            int(mbs.GetMarker(m).get("objectNumber", -1))
+            for m in mbs.GetObjectParameter(obj, "markerNumbers")
+        ]
+        if occupant in owners and any(o != occupant for o in owners):
+            force = mbs.GetObjectOutput(obj, exu.OutputVariableType.ForceLocal)
+            loads[name] = abs(float(np.ravel(force)[0]))
+    return loads
+
+
+def check_settled(model: CrashModel, settled: dict[str, np.ndarray], method: str) -> None:
+    """Raise SolverError unless the settled state is an occupant at rest on its seat (see
+    SETTLE_MAX_SHIFT and the limits beside it for why these bounds)."""
+    if "occupant" not in settled or "vehicle_1" not in settled:
+        return
+    occupant, vehicle = settled["occupant"], settled["vehicle_1"]
+    index, vehicle_index = model.trees["occupant"].index, model.trees["vehicle_1"].index
+    what = f"settling the occupant ({method}) ended in a state no seated occupant is in"
+    # coordinates are displacements from the design state, vehicle 1's about its CG; its rest
+    # pitch (0.3 deg) moves the seat by under 1 cm, inside the margin
+    shift = math.hypot(
+        occupant[index["pelvis_x"]] - vehicle[vehicle_index["vehicle_1_x"]],
+        occupant[index["pelvis_z"]] - vehicle[vehicle_index["vehicle_1_z"]],
+    )
+    if not shift <= SETTLE_MAX_SHIFT:
+        raise SolverError(
+            f"{what}: pelvis {shift:.3g} m from its seated place relative to vehicle 1 "
+            f"(resting on the seat it sinks a few cm; limit {SETTLE_MAX_SHIFT} m)"
+        )
+    for name, i in index.items():
+        if name.startswith("pelvis_"):
+            continue
+        if not abs(occupant[i]) <= SETTLE_MAX_ROTATION:
+            raise SolverError(
+                f"{what}: {name} turned {math.degrees(occupant[i]):.3g} deg from its design "
+                f"posture (limit {math.degrees(SETTLE_MAX_ROTATION):.0f} deg)"
+            )
+    weight = model.p("environment.gravity") * sum(
+        link.mass for link in model.trees["occupant"].links
+    )
+    for name, load in occupant_loads(model).items():
+        if not load <= SETTLE_MAX_LOAD * weight:
+            raise SolverError(
+                f"{what}: {name} carries {load:.4g} N, {load / weight:.3g} times the "
+                f"occupant's weight (limit {SETTLE_MAX_LOAD} at rest)"
+            )
 
 
 def _initial_state(model: CrashModel, settled: dict[str, np.ndarray]) -> None:

@@ -6,10 +6,18 @@ nothing happens in a 0.3 s run: whatever moves is a settling error.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import exudyn as exu
 import numpy as np
 import pytest
 
+from crashlab.errors import SolverError
+from crashlab.model.build import build_model
+from crashlab.scenario import load_scenario
+from crashlab.solve import check_settled, settle
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 QUIET = ("collision.duration=0.3 s", "collision.contact_time=5 s")
 
 
@@ -137,3 +145,58 @@ def test_seat_contacts_at_t0_carry_the_weight(quiet):
     # the contact line also tilts by slide / 50 m (< 1e-3 rad for < 5 cm of slide), so
     # 0.5 % (3.5 N) is generous for the projection error yet catches a missing contact
     assert vertical == pytest.approx(_occupant_weight(run), rel=5e-3)
+
+
+def _settled(name: str, *overrides: str):
+    scenario = load_scenario(SCENARIOS / f"{name}.yaml", list(overrides))
+    model = build_model(scenario)
+    return model, settle(model, scenario["settle.method"])
+
+
+@pytest.mark.parametrize(
+    "name", ["sled_euroncap_high_24kmh", "sled_euroncap_medium_16kmh", "sled_euroncap_low_16kmh"]
+)
+def test_sled_settles_at_rest_on_its_seat(name):
+    """The sled stays at its t = 0 place while the occupant settles (issue 11: Exudyn's static
+    load steps run a pseudo-time to 1 s, and the sled followed its pulse 4-6 m with it; with
+    the active headrest the occupant ended 16 m ahead of the seat or folded over)."""
+    model, settled = _settled(name, "headrest.mode=active")
+    v = settled["vehicle_1"]
+    index = model.trees["vehicle_1"].index
+    # the pulse's displacement at t = 0 is zero; the cushion's sag moves nothing in x
+    assert abs(v[index["vehicle_1_x"]]) < 1e-9
+    o, oi = settled["occupant"], model.trees["occupant"].index
+    # the same seated rest as on the car (rear_33kmh: pelvis 26.3 mm from design, 4.1 deg;
+    # the sled has no suspension pitch): within 2 mm and 0.5 deg of it
+    shift = np.hypot(o[oi["pelvis_x"]] - v[index["vehicle_1_x"]], o[oi["pelvis_z"]])
+    assert shift == pytest.approx(0.0265, abs=2e-3)
+    turns = [abs(o[i]) for k, i in oi.items() if not k.startswith("pelvis_")]
+    assert max(turns) == pytest.approx(np.radians(4.08), abs=np.radians(0.5))
+
+
+def test_a_state_off_the_seat_is_refused():
+    """check_settled raises SolverError for what the old sled settle gave (pelvis metres away,
+    a body folded over) and for a pelvis pressed into the cushion (loads its weight cannot
+    explain), and passes the real settled state."""
+    model, settled = _settled("rear_33kmh")
+    check_settled(model, settled, "static")  # the real rest passes
+    index = model.trees["occupant"].index
+    for name, change, message in (
+        ("pelvis_x", 16.0, "pelvis 16"),
+        ("lower_body", np.radians(-990.0), "lower_body turned -99[0-9] deg"),
+    ):
+        bad = {k: v.copy() for k, v in settled.items()}
+        bad["occupant"][index[name]] += change
+        with pytest.raises(SolverError, match=message):
+            check_settled(model, bad, "static")
+    # 6 cm down into the cushion (inside the 10 cm shift limit): the cushion then pushes with
+    # several times the weight, which a resting occupant cannot have
+    q = np.array(model.mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current))
+    trees = list(model.trees)
+    start = sum(len(model.trees[t].links) for t in trees[: trees.index("occupant")])
+    q[start + index["pelvis_z"]] -= 0.06
+    model.mbs.systemData.SetODE2Coordinates(q.tolist(), exu.ConfigurationType.Current)
+    bad = {k: v.copy() for k, v in settled.items()}
+    bad["occupant"][index["pelvis_z"]] -= 0.06
+    with pytest.raises(SolverError, match="times the occupant's weight"):
+        check_settled(model, bad, "static")
