@@ -23,7 +23,15 @@ from crashlab.study.store import STORE_FILE, Store
 
 ROOT = Path(__file__).resolve().parents[2]
 BASE = ROOT / "scenarios" / "rear_33kmh.yaml"
-FIXED = ["collision.duration=0.25 s", "solver.step=2 ms", "output.kinematics_times=[0.1 s]"]
+# the head-headrest damping pinned at Table 7's 100 N*s/m, which the tolerance and the
+# sensitivities below were measured with (the default set's calibrated 131 N*s/m would change
+# the truth this test recovers)
+FIXED = [
+    "collision.duration=0.25 s",
+    "solver.step=2 ms",
+    "output.kinematics_times=[0.1 s]",
+    "contacts.head_headrest.damping=100 N*s/m",
+]
 # the known answer, away from the centre of the bounds (CMA-ES starts at the centre)
 TRUTH = {"contacts.head_headrest.stiffness": 22.0, "occupant.neck_stiffness": 1.7}
 UNITS = {"contacts.head_headrest.stiffness": "kN/m", "occupant.neck_stiffness": "N*m/deg"}

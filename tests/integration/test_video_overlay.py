@@ -117,16 +117,28 @@ def drawn_head(
 ) -> np.ndarray:
     """Centre of the edge-coloured circle of ``radius`` [px] within 12 px of ``near``: the
     candidate centre whose ring has the most body-edge-coloured pixels (RGB distance below
-    ``colour_distance``: H.264 shifts colours)."""
+    ``colour_distance``: H.264 shifts colours).
+
+    Pillow draws the 2 px outline inside its bounding box, between ``radius - 1`` and
+    ``radius``: a direction counts if either of those two pixels is edge-coloured. Sampled on
+    the single radius, the score depended on where the sub-pixel head centre rounds to
+    (0.54-0.86 for the same drawing, measured), and a frame failed on rounding alone (issue
+    11: the calibrated head-headrest contact moved the head at 110 ms by a fraction of a
+    pixel)."""
     angles = np.linspace(0, 2 * np.pi, 90, endpoint=False)
     edge = np.linalg.norm(frame.astype(float) - EDGE, axis=2) < colour_distance
     best, best_score = None, -1.0
     for dc in range(-12, 13):
         for dr in range(-12, 13):
             c, r = near[0] + dc, near[1] + dr
-            cols = np.clip(np.round(c + radius * np.cos(angles)).astype(int), 0, frame.shape[1] - 1)
-            rows = np.clip(np.round(r + radius * np.sin(angles)).astype(int), 0, frame.shape[0] - 1)
-            score = edge[rows, cols].mean()
+            hits = np.zeros(angles.size, dtype=bool)
+            for ring in (radius - 1.0, radius):
+                cols = np.round(c + ring * np.cos(angles)).astype(int)
+                rows = np.round(r + ring * np.sin(angles)).astype(int)
+                cols = np.clip(cols, 0, frame.shape[1] - 1)
+                rows = np.clip(rows, 0, frame.shape[0] - 1)
+                hits |= edge[rows, cols]
+            score = hits.mean()
             if score > best_score:
                 best, best_score = np.array([c, r]), score
     assert best_score > 0.6, f"no drawn head circle near {near} (best ring {best_score:.2f})"
