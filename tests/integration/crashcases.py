@@ -20,18 +20,10 @@ from crashlab.scenario import load_scenario
 from crashlab.signals import build_result, solver_histories
 from crashlab.solve import RawSolution, solve
 
-# time-history columns added after tests/data/golden was recorded: the vehicles' positions
-# for the animation (issue 14)
-ADDED_SINCE_GOLDEN = (
-    "vehicle_2_pitch_deg",
-    *(f"{v}_{p}" for v in ("vehicle_1", "vehicle_2") for p in ("x", "z")),
-    *(
-        f"{v}_{axle}_wheel_{c}"
-        for v in ("vehicle_1", "vehicle_2")
-        for axle in ("front", "rear")
-        for c in "xz"
-    ),
-)
+# time-history columns added after tests/data/golden was recorded (none since it was re-recorded
+# with the calibrated head-headrest contact, issue 11; the animation's vehicle positions of
+# issue 14 are now part of it)
+ADDED_SINCE_GOLDEN: tuple[str, ...] = ()
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 

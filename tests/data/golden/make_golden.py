@@ -13,7 +13,8 @@ What it records, from the code at the commit named in ``golden.json``:
 ``tests/integration/test_golden.py`` reruns the scenarios and compares to 1e-9 relative.
 
 ``python tests/data/golden/make_golden.py SCENARIO ... --why "TEXT"`` re-records only the
-named scenarios' summaries (not the histories) and keeps everything else; ``golden.json``
+named scenarios' summaries (and the histories of those of them that have recorded
+histories) and keeps everything else; ``golden.json``
 then lists, under ``updates``, which scenarios were re-recorded at which commit and why. That
 is for a change of results made on purpose, never to make a failing golden test pass.
 """
@@ -52,6 +53,15 @@ def summary_of(path: Path) -> tuple[dict[str, list], object, object]:
     return summary, model, raw
 
 
+def write_histories(name: str, model, raw) -> None:
+    """``<name>.npz``: the solver-grid histories and the energy balance of one run."""
+    histories = solver_histories(model, raw)[0]
+    energy = mechanical_energy(model, raw)
+    arrays = {f"history/{c}": histories[c].to_numpy() for c in histories.columns}
+    arrays.update({f"energy/{c}": energy[c].to_numpy() for c in energy.columns})
+    np.savez_compressed(HERE / f"{name}.npz", **arrays)
+
+
 def update(names: list[str], why: str, commit: str) -> None:
     """Re-record the summaries of ``names`` only, and say so in golden.json."""
     meta = json.loads((HERE / "golden.json").read_text())
@@ -59,7 +69,9 @@ def update(names: list[str], why: str, commit: str) -> None:
         if name not in meta["summaries"]:
             raise SystemExit(f"{name}: not a scenario of the golden reference")
         print(name, flush=True)
-        meta["summaries"][name] = summary_of(ROOT / "scenarios" / f"{name}.yaml")[0]
+        meta["summaries"][name], model, raw = summary_of(ROOT / "scenarios" / f"{name}.yaml")
+        if name in HISTORIES:  # its recorded histories changed with it
+            write_histories(name, model, raw)
     meta.setdefault("updates", []).append({"commit": commit, "scenarios": names, "why": why})
     (HERE / "golden.json").write_text(json.dumps(meta, indent=1) + "\n")
 
@@ -82,11 +94,7 @@ def main() -> None:
         print(path.stem, flush=True)
         summaries[path.stem], model, raw = summary_of(path)
         if path.stem in HISTORIES:
-            histories = solver_histories(model, raw)[0]
-            energy = mechanical_energy(model, raw)
-            arrays = {f"history/{c}": histories[c].to_numpy() for c in histories.columns}
-            arrays.update({f"energy/{c}": energy[c].to_numpy() for c in energy.columns})
-            np.savez_compressed(HERE / f"{path.stem}.npz", **arrays)
+            write_histories(path.stem, model, raw)
     meta = {
         "made_by": "tests/data/golden/make_golden.py",
         "commit": commit,
