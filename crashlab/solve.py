@@ -70,7 +70,9 @@ GATE_MAX_INTERVAL = 20e-3  # [s]
 # seat, 130 kN of neck tension and 270 kN cushion forces, all in balance). Beyond the limits
 # below, the occupant has left its seat, has folded over, or is held by forces its weight
 # cannot explain, and the impact would start from a state that is not a seated rest.
-SETTLE_MAX_SHIFT = 0.10  # [m] pelvis from its seated design place, ~4x the weight's sag
+# [m] pelvis from its seated design place: twice a seat foam's thickness (cushion and back
+# about 0.1 m): beyond it the pelvis has gone through the seat or off it, not sunk into it
+SETTLE_MAX_SHIFT = 0.20
 SETTLE_MAX_ROTATION = math.radians(30.0)  # [rad] any occupant joint, ~7x the measured
 SETTLE_MAX_LOAD = 1.5  # [occupant weights] any single force on the occupant, ~3x the measured
 
@@ -194,7 +196,7 @@ def check_settled(model: CrashModel, settled: dict[str, np.ndarray], method: str
     if not shift <= SETTLE_MAX_SHIFT:
         raise SolverError(
             f"{what}: pelvis {shift:.3g} m from its seated place relative to vehicle 1 "
-            f"(resting on the seat it sinks a few cm; limit {SETTLE_MAX_SHIFT} m)"
+            f"(resting on the seat it sinks a few cm into its foam; limit {SETTLE_MAX_SHIFT} m)"
         )
     for name, i in index.items():
         if name.startswith("pelvis_"):

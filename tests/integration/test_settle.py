@@ -189,7 +189,7 @@ def test_a_state_off_the_seat_is_refused():
         bad["occupant"][index[name]] += change
         with pytest.raises(SolverError, match=message):
             check_settled(model, bad, "static")
-    # 6 cm down into the cushion (inside the 10 cm shift limit): the cushion then pushes with
+    # 6 cm down into the cushion (inside the 20 cm shift limit): the cushion then pushes with
     # several times the weight, which a resting occupant cannot have
     q = np.array(model.mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current))
     trees = list(model.trees)
