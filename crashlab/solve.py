@@ -47,6 +47,14 @@ EVENT_TAIL = 4
 # the look-ahead [m], unless it moves slower than GUIDE_REST_SPEED [m/s]
 GUIDE_MARGIN = 2e-3
 GUIDE_REST_SPEED = 0.1
+# The head-headrest touch-down is an event too, in every implicit run: Eq. 14's damping
+# raises the contact force by b v (about 600 N with the calibrated 131 N*s/m) within the
+# smoothing width (5 mm, about 1 ms at the head's closing speed), which a 2 ms step resolves
+# badly (issue 11: the rear 33 km/h head peak was 1.1% off its half-step run). Fine steps from
+# when the gap can close within the look-ahead (plus TOUCH_MARGIN [m]) until the head is
+# through the smoothing, then EVENT_TAIL coarse steps more.
+TOUCH_MARGIN = 2e-3
+TOUCH_CONTACT = "contact_head_headrest"
 
 # Contact gating: a one-sided contact whose gap stays open over the next step exerts exactly
 # zero force (Eq. 14, s(d) = 0 for d <= 0), so it is switched off (activeConnector) and costs
@@ -320,11 +328,22 @@ class _ContactGate:
 class _EventStepper:
     """Chooses the next step [s]: fine near the active headrest's events (see EVENT_*)."""
 
-    def __init__(self, controller, step: float, enabled: bool):
+    def __init__(
+        self,
+        controller,
+        step: float,
+        enabled: bool,
+        touch: tuple[int, float, float] | None = None,
+    ):
         self.controller = controller
         self.coarse = step
         self.fine = step / EVENT_REFINEMENT
-        self.enabled = enabled and controller.enabled
+        self.headrest_events = enabled and controller.enabled
+        # the head-headrest contact: (connector, reference length [m], smoothing width [m])
+        self.touch = touch if enabled else None
+        self.enabled = self.headrest_events or self.touch is not None
+        self._gap: tuple[float, float] | None = None  # (time, gap) at the last step's end
+        self.touch_steps = 0
         self.fine_until = -math.inf
         self.fine_steps = 0
         self.repeated_steps = 0
@@ -335,7 +354,7 @@ class _EventStepper:
         that ends with the sensor at ``acceleration`` [m/s^2] (the controller's filter
         applied, not fed: the controller sees the sample at the next step's start)."""
         c = self.controller
-        if not self.enabled or not c.history or (c.latch and c.trigger_time is not None):
+        if not self.headrest_events or not c.history or (c.latch and c.trigger_time is not None):
             return False
         before = c.history[-1][2]
         after = acceleration
@@ -344,6 +363,8 @@ class _EventStepper:
         return (after > c.threshold) != (before > c.threshold)
 
     def _event_ahead(self, t: float) -> bool:
+        if not self.headrest_events:
+            return False
         c = self.controller
         horizon = EVENT_LOOKAHEAD * self.coarse
         if c.trigger_time is not None:
@@ -385,10 +406,27 @@ class _EventStepper:
         # resting against a stop (held by the actuator) is no event
         return (near_top or near_bottom) and abs(speed) > GUIDE_REST_SPEED
 
-    def next_step(self, t: float, guide: tuple[float, float] | None = None) -> float:
+    def touch_event(self, t: float, gap: float) -> bool:
+        """Whether the head meets the headrest within the look-ahead, or is entering it within
+        the contact's smoothing width, with the gap [m] at time ``t`` [s] (see TOUCH_*)."""
+        last, self._gap = self._gap, (t, gap)
+        if self.touch is None or last is None or t <= last[0]:
+            return False
+        closing = (last[1] - gap) / (t - last[0])
+        if closing <= 0.0:
+            return False  # opening or at rest: no touch-down coming
+        if gap > 0.0:
+            return gap <= closing * EVENT_LOOKAHEAD * self.coarse + TOUCH_MARGIN
+        return -gap < self.touch[2]
+
+    def next_step(
+        self, t: float, guide: tuple[float, float] | None = None, touch: bool = False
+    ) -> float:
         if not self.enabled:
             return self.coarse
-        if self._event_ahead(t) or (guide is not None and self.guide_event(*guide)):
+        if touch:
+            self.touch_steps += 1
+        if self._event_ahead(t) or (guide is not None and self.guide_event(*guide)) or touch:
             self.fine_until = t + EVENT_TAIL * self.coarse
         if t < self.fine_until:
             self.fine_steps += 1
@@ -414,7 +452,11 @@ def solve(model: CrashModel) -> RawSolution:
     pitch_index = model.trees["vehicle_1"].index["vehicle_1_body"]
     # explicit methods choose their own steps (or need every contact for their error estimate)
     gate = _ContactGate(model) if implicit else None
-    stepper = _EventStepper(controller, sc["solver.step"], enabled=implicit)
+    touch = None
+    if TOUCH_CONTACT in model.connectors and TOUCH_CONTACT in model.laws:
+        law = model.laws[TOUCH_CONTACT]
+        touch = (model.connectors[TOUCH_CONTACT], law.reference, law.width)
+    stepper = _EventStepper(controller, sc["solver.step"], enabled=implicit, touch=touch)
     guide_index = model.trees["vehicle_1"].index.get("headrest")
     if stepper.enabled and guide_index is not None:
         stepper.stroke = float(sc["headrest.stroke"])
@@ -458,7 +500,11 @@ def solve(model: CrashModel) -> RawSolution:
             q = mbs.GetNodeOutput(v1, exu.OutputVariableType.Coordinates)
             q_t = mbs.GetNodeOutput(v1, exu.OutputVariableType.Coordinates_t)
             guide = (float(q[guide_index]), float(q_t[guide_index]))
-        wanted = stepper.next_step(t, guide)
+        touching = False
+        if stepper.touch is not None:
+            distance = mbs.GetObjectOutput(stepper.touch[0], exu.OutputVariableType.Distance)
+            touching = stepper.touch_event(t, float(distance) - stepper.touch[1])
+        wanted = stepper.next_step(t, guide, touching)
         if wanted < it.currentStepSize or (was_fine and wanted > stepper.fine):
             it.currentStepSize = wanted
         return True
@@ -492,6 +538,7 @@ def solve(model: CrashModel) -> RawSolution:
         stats["event_fine_steps"] = stepper.fine_steps
         stats["event_repeated_steps"] = stepper.repeated_steps
         stats["event_fine_step"] = stepper.fine
+        stats["event_touch_steps"] = stepper.touch_steps
     end_time = settings.timeIntegration.endTime
     reached = float(data["vehicle_1_q"][-1, 0]) if len(data["vehicle_1_q"]) else 0.0
     finite = all(np.all(np.isfinite(v)) for v in data.values() if v.size)

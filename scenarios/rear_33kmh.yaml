@@ -17,9 +17,3 @@ vehicle_2:
     enabled: {value: true, source: "Section 4.2, Fig. 16 (the model's striker braked)"}
     start_time: {value: 0.2 s, source: "Section 4.2, Fig. 16 (end of the 0.1-0.2 s impact phase)"}
     deceleration: {value: 0.34 g, source: "calibrated: brings the striker from 14.5 km/h after the impact to 5 km/h at 1.0 s (Fig. 16: 5 km/h within 0.8 s of the impact)"}
-solver:
-  # base.yaml's 2 ms was converged with Table 7's soft 8 kN/m head-headrest contact; the
-  # calibrated 29 kN/m pad's touch-down (its damping force rises to ~600 N within the 5 mm
-  # smoothing, about 1 ms) is not: the head peak at 2 ms was 225.4 against 222.9 m/s^2 at 1 ms
-  # (+1.1%), at 1 ms within 0.1% of 0.5 ms (222.8) and 0.25 ms (222.8), measured
-  step: {value: 1 ms, source: "calibrated: peak head acceleration within 1% of the half-step run (tests/integration/test_convergence.py), as the Section 5 scenarios"}

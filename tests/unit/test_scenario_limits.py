@@ -126,8 +126,8 @@ def test_step_count_limit_names_the_step_and_how_to_pass_it() -> None:
     assert err.field == "solver.step" and err.file == "--set"
     assert "1e+09 steps" in err.detail and "raise solver.max_steps" in err.detail
     # the duration, when it is what was overridden, is the field named
-    err = error_of(REAR, ["collision.duration=1e6 s"])  # at rear_33kmh's 1 ms step
-    assert err.field == "collision.duration" and "1e+09 steps" in err.detail
+    err = error_of(REAR, ["collision.duration=1e6 s"])
+    assert err.field == "collision.duration" and "5e+08 steps" in err.detail
     # on purpose: the limit is a field
     sc = load_scenario(REAR, ["solver.step=1 us", "solver.max_steps=2e6"])
     assert sc["solver.max_steps"] == 2e6

@@ -68,8 +68,7 @@ def test_shipped_scenarios_content() -> None:
     rear33 = load_scenario(SCENARIOS / "rear_33kmh.yaml")
     assert rear33["headrest.mode"] == "passive"
     # The base already is the validation case; rear_33kmh adds only the striker's braking
-    # after the impact (paper Fig. 16) and its converged 1 ms step (issue 11: base.yaml's 2 ms
-    # is 1.1% off its half-step run with the calibrated head-headrest contact).
+    # after the impact (paper Fig. 16).
     base = load_scenario(BASE)
     differ = {k for k, p in rear33.parameters.items() if p.value != base.parameters[k].value}
     brake = {
@@ -77,8 +76,7 @@ def test_shipped_scenarios_content() -> None:
         "vehicle_2.brake.start_time",
         "vehicle_2.brake.deceleration",
     }
-    assert differ - {"name", "description"} == brake | {"solver.step"}
-    assert rear33["solver.step"] == pytest.approx(1e-3)
+    assert differ - {"name", "description"} == brake
 
 
 # -- values and sources ----------------------------------------------------------------------
