@@ -52,7 +52,7 @@ GUIDE_REST_SPEED = 0.1
 # smoothing width (5 mm, about 1 ms at the head's closing speed), which a 2 ms step resolves
 # badly (issue 11: the rear 33 km/h head peak was 1.1% off its half-step run). Fine steps from
 # when the gap can close within the look-ahead (plus TOUCH_MARGIN [m]) until the head is
-# through the smoothing, then EVENT_TAIL coarse steps more.
+# through the smoothing, then EVENT_TAIL coarse steps more (generalized-alpha runs; see solve).
 TOUCH_MARGIN = 2e-3
 TOUCH_CONTACT = "contact_head_headrest"
 
@@ -453,7 +453,14 @@ def solve(model: CrashModel) -> RawSolution:
     # explicit methods choose their own steps (or need every contact for their error estimate)
     gate = _ContactGate(model) if implicit else None
     touch = None
-    if TOUCH_CONTACT in model.connectors and TOUCH_CONTACT in model.laws:
+    # generalized-alpha only: with Exudyn's index-2 trapezoidal rule (the sleds) a change of
+    # step leaves the prescribed sled velocity up to 2e-4 m/s off its pulse (measured), and the
+    # sleds' 1 ms step is converged without it (tests/integration/test_convergence.py)
+    if (
+        sc["solver.method"] == "generalized_alpha"
+        and TOUCH_CONTACT in model.connectors
+        and TOUCH_CONTACT in model.laws
+    ):
         law = model.laws[TOUCH_CONTACT]
         touch = (model.connectors[TOUCH_CONTACT], law.reference, law.width)
     stepper = _EventStepper(controller, sc["solver.step"], enabled=implicit, touch=touch)
