@@ -47,6 +47,29 @@ EVENT_TAIL = 4
 # the look-ahead [m], unless it moves slower than GUIDE_REST_SPEED [m/s]
 GUIDE_MARGIN = 2e-3
 GUIDE_REST_SPEED = 0.1
+# The head-headrest touch-down is an event too, in every implicit run: Eq. 14's damping
+# raises the contact force by b v (about 600 N with the calibrated 131 N*s/m) within the
+# smoothing width (5 mm, about 1 ms at the head's closing speed), which a 2 ms step resolves
+# badly (issue 11: the rear 33 km/h head peak was 1.1% off its half-step run). Fine steps from
+# when the gap can close within the look-ahead (plus TOUCH_MARGIN [m]) until the head is
+# through the smoothing, then EVENT_TAIL coarse steps more (generalized-alpha runs; see solve).
+TOUCH_MARGIN = 2e-3
+TOUCH_CONTACT = "contact_head_headrest"
+
+# A settled occupant sits on its seat. At rest under gravity it only sinks into the cushion
+# and the backrest by its weight over their stiffness: measured on every shipped scenario, its
+# pelvis 26-27 mm from its design place relative to vehicle 1, no occupant joint turned by
+# more than 4.1 deg, no force on it (contact or belt) above 0.45 of its weight. Exudyn's
+# converged static solve is not enough: it also converges to states no seated occupant can be
+# in (seen: a sled dragged 6 m by its pulse during the settle left the head 16 m ahead of the
+# seat, 130 kN of neck tension and 270 kN cushion forces, all in balance). Beyond the limits
+# below, the occupant has left its seat, has folded over, or is held by forces its weight
+# cannot explain, and the impact would start from a state that is not a seated rest.
+# [m] pelvis from its seated design place: twice a seat foam's thickness (cushion and back
+# about 0.1 m): beyond it the pelvis has gone through the seat or off it, not sunk into it
+SETTLE_MAX_SHIFT = 0.20
+SETTLE_MAX_ROTATION = math.radians(30.0)  # [rad] any occupant joint, ~7x the measured
+SETTLE_MAX_LOAD = 1.5  # [occupant weights] any single force on the occupant, ~3x the measured
 
 
 @dataclass
@@ -129,7 +152,62 @@ def settle(model: CrashModel, method: str = "static") -> dict[str, np.ndarray]:
         n = len(tree.links)
         settled[name] = q[start : start + n].copy()
         start += n
+    check_settled(model, settled, method)
     return settled
+
+
+def occupant_loads(model: CrashModel) -> dict[str, float]:
+    """Magnitude of every force element between the occupant and something else (seat,
+    belts, cabin, other trees) in the model's current state [N], as the impact model computes
+    it (contact patches bounded)."""
+    loads = {}
+    crossing = {
+        e.name
+        for e in model.forces.springs
+        if (e.far.tree == "occupant") != (e.point.tree == "occupant")
+    }
+    for name, (tension, _, _) in model.forces.state(model.mbs).items():
+        if name in crossing:
+            loads[name] = abs(float(tension))
+    return loads
+
+
+def check_settled(model: CrashModel, settled: dict[str, np.ndarray], method: str) -> None:
+    """Raise SolverError unless the settled state is an occupant at rest on its seat (see
+    SETTLE_MAX_SHIFT and the limits beside it for why these bounds)."""
+    if "occupant" not in settled or "vehicle_1" not in settled:
+        return
+    occupant, vehicle = settled["occupant"], settled["vehicle_1"]
+    index, vehicle_index = model.trees["occupant"].index, model.trees["vehicle_1"].index
+    what = f"settling the occupant ({method}) ended in a state no seated occupant is in"
+    # coordinates are displacements from the design state, vehicle 1's about its CG; its rest
+    # pitch (0.3 deg) moves the seat by under 1 cm, inside the margin
+    shift = math.hypot(
+        occupant[index["pelvis_x"]] - vehicle[vehicle_index["vehicle_1_x"]],
+        occupant[index["pelvis_z"]] - vehicle[vehicle_index["vehicle_1_z"]],
+    )
+    if not shift <= SETTLE_MAX_SHIFT:
+        raise SolverError(
+            f"{what}: pelvis {shift:.3g} m from its seated place relative to vehicle 1 "
+            f"(resting on the seat it sinks a few cm into its foam; limit {SETTLE_MAX_SHIFT} m)"
+        )
+    for name, i in index.items():
+        if name.startswith("pelvis_"):
+            continue
+        if not abs(occupant[i]) <= SETTLE_MAX_ROTATION:
+            raise SolverError(
+                f"{what}: {name} turned {math.degrees(occupant[i]):.3g} deg from its design "
+                f"posture (limit {math.degrees(SETTLE_MAX_ROTATION):.0f} deg)"
+            )
+    weight = model.p("environment.gravity") * sum(
+        link.mass for link in model.trees["occupant"].links
+    )
+    for name, load in occupant_loads(model).items():
+        if not load <= SETTLE_MAX_LOAD * weight:
+            raise SolverError(
+                f"{what}: {name} carries {load:.4g} N, {load / weight:.3g} times the "
+                f"occupant's weight (limit {SETTLE_MAX_LOAD} at rest)"
+            )
 
 
 def _initial_state(model: CrashModel, settled: dict[str, np.ndarray]) -> None:
@@ -180,11 +258,22 @@ def impact_settings(scenario) -> tuple[exu.SimulationSettings, exu.DynamicSolver
 class _EventStepper:
     """Chooses the next step [s]: fine near the active headrest's events (see EVENT_*)."""
 
-    def __init__(self, controller, step: float, enabled: bool):
+    def __init__(
+        self,
+        controller,
+        step: float,
+        enabled: bool,
+        touch: tuple[str, float, float] | None = None,
+    ):
         self.controller = controller
         self.coarse = step
         self.fine = step / EVENT_REFINEMENT
-        self.enabled = enabled and controller.enabled
+        self.headrest_events = enabled and controller.enabled
+        # the head-headrest contact: (connector, reference length [m], smoothing width [m])
+        self.touch = touch if enabled else None
+        self.enabled = self.headrest_events or self.touch is not None
+        self._gap: tuple[float, float] | None = None  # (time, gap) at the last step's end
+        self.touch_steps = 0
         self.fine_until = -math.inf
         self.fine_steps = 0
         self.repeated_steps = 0
@@ -195,7 +284,7 @@ class _EventStepper:
         that ends with the sensor at ``acceleration`` [m/s^2] (the controller's filter
         applied, not fed: the controller sees the sample at the next step's start)."""
         c = self.controller
-        if not self.enabled or not c.history or (c.latch and c.trigger_time is not None):
+        if not self.headrest_events or not c.history or (c.latch and c.trigger_time is not None):
             return False
         before = c.history[-1][2]
         after = acceleration
@@ -204,6 +293,8 @@ class _EventStepper:
         return (after > c.threshold) != (before > c.threshold)
 
     def _event_ahead(self, t: float) -> bool:
+        if not self.headrest_events:
+            return False
         c = self.controller
         horizon = EVENT_LOOKAHEAD * self.coarse
         if c.trigger_time is not None:
@@ -245,10 +336,27 @@ class _EventStepper:
         # resting against a stop (held by the actuator) is no event
         return (near_top or near_bottom) and abs(speed) > GUIDE_REST_SPEED
 
-    def next_step(self, t: float, guide: tuple[float, float] | None = None) -> float:
+    def touch_event(self, t: float, gap: float) -> bool:
+        """Whether the head meets the headrest within the look-ahead, or is entering it within
+        the contact's smoothing width, with the gap [m] at time ``t`` [s] (see TOUCH_*)."""
+        last, self._gap = self._gap, (t, gap)
+        if self.touch is None or last is None or t <= last[0]:
+            return False
+        closing = (last[1] - gap) / (t - last[0])
+        if closing <= 0.0:
+            return False  # opening or at rest: no touch-down coming
+        if gap > 0.0:
+            return gap <= closing * EVENT_LOOKAHEAD * self.coarse + TOUCH_MARGIN
+        return -gap < self.touch[2]
+
+    def next_step(
+        self, t: float, guide: tuple[float, float] | None = None, touch: bool = False
+    ) -> float:
         if not self.enabled:
             return self.coarse
-        if self._event_ahead(t) or (guide is not None and self.guide_event(*guide)):
+        if touch:
+            self.touch_steps += 1
+        if self._event_ahead(t) or (guide is not None and self.guide_event(*guide)) or touch:
             self.fine_until = t + EVENT_TAIL * self.coarse
         if t < self.fine_until:
             self.fine_steps += 1
@@ -272,7 +380,18 @@ def solve(model: CrashModel) -> RawSolution:
     sensor = model.sensors["headrest_sensor"]
     v1 = model.tree_nodes["vehicle_1"]
     pitch_index = model.trees["vehicle_1"].index["vehicle_1_body"]
-    stepper = _EventStepper(controller, sc["solver.step"], enabled=implicit)
+    touch = None
+    # generalized-alpha only: with Exudyn's index-2 trapezoidal rule (the sleds) a change of
+    # step leaves the prescribed sled velocity up to 2e-4 m/s off its pulse (measured), and the
+    # sleds' 1 ms step is converged without it (tests/integration/test_convergence.py)
+    if (
+        sc["solver.method"] == "generalized_alpha"
+        and TOUCH_CONTACT in model.forces.names
+        and TOUCH_CONTACT in model.laws
+    ):
+        law = model.laws[TOUCH_CONTACT]
+        touch = (TOUCH_CONTACT, law.reference, law.width)
+    stepper = _EventStepper(controller, sc["solver.step"], enabled=implicit, touch=touch)
     guide_index = model.trees["vehicle_1"].index.get("headrest")
     if stepper.enabled and guide_index is not None:
         stepper.stroke = float(sc["headrest.stroke"])
@@ -314,7 +433,11 @@ def solve(model: CrashModel) -> RawSolution:
             q = mbs.GetNodeOutput(v1, exu.OutputVariableType.Coordinates)
             q_t = mbs.GetNodeOutput(v1, exu.OutputVariableType.Coordinates_t)
             guide = (float(q[guide_index]), float(q_t[guide_index]))
-        wanted = stepper.next_step(t, guide)
+        touching = False
+        if stepper.touch is not None:
+            distance = model.forces.length(mbs, stepper.touch[0])
+            touching = stepper.touch_event(t, distance - stepper.touch[1])
+        wanted = stepper.next_step(t, guide, touching)
         if wanted < it.currentStepSize or (was_fine and wanted > stepper.fine):
             it.currentStepSize = wanted
         return True
@@ -343,6 +466,7 @@ def solve(model: CrashModel) -> RawSolution:
         stats["event_fine_steps"] = stepper.fine_steps
         stats["event_repeated_steps"] = stepper.repeated_steps
         stats["event_fine_step"] = stepper.fine
+        stats["event_touch_steps"] = stepper.touch_steps
     end_time = settings.timeIntegration.endTime
     reached = float(data["vehicle_1_q"][-1, 0]) if len(data["vehicle_1_q"]) else 0.0
     finite = all(np.all(np.isfinite(v)) for v in data.values() if v.size)

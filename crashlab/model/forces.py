@@ -321,6 +321,15 @@ class ForceElements:
         velocity = f.velocity[i] + w * np.column_stack([-r[:, 1], r[:, 0]])
         return position, velocity
 
+    def length(self, mbs: exu.MainSystem, name: str) -> float:
+        """Spring element ``name``'s length L [m] at the system's current state."""
+        q = mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current)
+        fr = self._frames(q, q)  # velocities are not needed for a length
+        e = next(e for e in self.springs if e.name == name)
+        x0, y0, _, _ = _position(fr, e.far)
+        x1, y1, _, _ = _position(fr, e.point)
+        return math.hypot(x1 - x0, y1 - y0)
+
     def state(self, mbs: exu.MainSystem) -> dict[str, tuple[float, np.ndarray, np.ndarray]]:
         """Every spring element at the system's current state: (tension [N], far point,
         point [m, model frame])."""

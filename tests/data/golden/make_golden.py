@@ -13,8 +13,8 @@ What it records, from the code at the commit named in ``golden.json``:
 ``tests/integration/test_golden.py`` reruns the scenarios and compares to 1e-9 relative.
 
 ``python tests/data/golden/make_golden.py SCENARIO ... --why "TEXT"`` re-records only the
-named scenarios' summaries (and, for rear_33kmh and frontal_35kmh, their histories) and keeps
-everything else; ``golden.json``
+named scenarios' summaries (and the histories of those of them that have recorded
+histories) and keeps everything else; ``golden.json``
 then lists, under ``updates``, which scenarios were re-recorded at which commit and why. That
 is for a change of results made on purpose, never to make a failing golden test pass.
 """
@@ -54,7 +54,7 @@ def summary_of(path: Path) -> tuple[dict[str, list], object, object]:
 
 
 def write_histories(name: str, model, raw) -> None:
-    """``<name>.npz``: the solver-grid time histories and the energy balance."""
+    """``<name>.npz``: the solver-grid histories and the energy balance of one run."""
     histories = solver_histories(model, raw)[0]
     energy = mechanical_energy(model, raw)
     arrays = {f"history/{c}": histories[c].to_numpy() for c in histories.columns}
@@ -70,7 +70,7 @@ def update(names: list[str], why: str, commit: str) -> None:
             raise SystemExit(f"{name}: not a scenario of the golden reference")
         print(name, flush=True)
         meta["summaries"][name], model, raw = summary_of(ROOT / "scenarios" / f"{name}.yaml")
-        if name in HISTORIES:
+        if name in HISTORIES:  # its recorded histories changed with it
             write_histories(name, model, raw)
     meta.setdefault("updates", []).append({"commit": commit, "scenarios": names, "why": why})
     (HERE / "golden.json").write_text(json.dumps(meta, indent=1) + "\n")
