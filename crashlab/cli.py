@@ -305,11 +305,26 @@ def run(
         typer.Option("--quiet", "-q", help="Print nothing on success (errors still go to stderr)."),
     ] = False,
     as_json: JsonOption = False,
+    wait_visuals: Annotated[
+        bool | None,
+        typer.Option(
+            "--wait-visuals/--no-wait-visuals",
+            help="Return only when the figures, animation and report page are drawn too. "
+            "Default: wait unless run from a terminal (there they finish in the background; "
+            "visuals.pending is in the folder until they are done).",
+            show_default=False,
+        ),
+    ] = None,
 ) -> None:
     """Simulate SCENARIO and write results.xlsx, results.csv, plots and run.json.
 
     SCENARIO is a YAML file, or the name of a shipped scenario (crashlab scenarios lists them).
     """
+    if wait_visuals is None:
+        # A person at a terminal gets the numbers (and the prompt) back while the visuals are
+        # drawn; a script, a test or a loop of runs reads the whole folder when the command
+        # ends, and never piles up background processes.
+        wait_visuals = not (sys.stdout.isatty() and sys.stderr.isatty())
     debug = bool((ctx.obj or {}).get("debug"))
     try:
         with warnings.catch_warnings(record=True) as caught:
@@ -320,7 +335,9 @@ def run(
             warnings.simplefilter("ignore", PendingDeprecationWarning)
             from crashlab import pipeline
 
-            result, _files = _run_with_status(pipeline, scenario, out, overrides or [], quiet, name)
+            result, files = _run_with_status(
+                pipeline, scenario, out, overrides or [], quiet, name, wait_visuals
+            )
             out_dir = pipeline.default_output_dir(result.scenario, out, overrides or [], name)
     except (Exception, KeyboardInterrupt) as exc:
 
@@ -345,11 +362,13 @@ def run(
     if quiet:
         return
     _flush_warnings(caught)
+    drawing = files.visuals
     if as_json:
         _print_json(
             {
                 "scenario": result.scenario.name,
                 "folder": str(out_dir),
+                "visuals": "pending" if drawing is not None else "complete",
                 "summary": {
                     k: {"value": _json_number(v.value), "unit": v.unit}
                     for k, v in result.summary.items()
@@ -358,6 +377,11 @@ def run(
         )
         return
     _print_summary(result, out_dir)
+    if drawing is not None:
+        typer.echo(
+            f"Figures, animation and report page are being drawn in the background (process "
+            f"{drawing.pid}); {out_dir}/visuals.pending goes when they are done"
+        )
 
 
 def _status(text: str, quiet: bool) -> contextlib.AbstractContextManager[object]:
@@ -370,7 +394,13 @@ def _status(text: str, quiet: bool) -> contextlib.AbstractContextManager[object]
 
 
 def _run_with_status(
-    pipeline, scenario: str, out, overrides: list[str], quiet: bool, name: str | None = None
+    pipeline,
+    scenario: str,
+    out,
+    overrides: list[str],
+    quiet: bool,
+    name: str | None = None,
+    wait_visuals: bool = True,
 ):
     """``pipeline.run`` with a spinner on an interactive stderr (never in pipes or tests)."""
     if not quiet and sys.stderr.isatty():
@@ -378,8 +408,12 @@ def _run_with_status(
 
         console = Console(stderr=True)
         with console.status(f"Simulating {scenario} ..."):
-            return pipeline.run(scenario, out=out, overrides=overrides, name=name)
-    return pipeline.run(scenario, out=out, overrides=overrides, name=name)
+            return pipeline.run(
+                scenario, out=out, overrides=overrides, name=name, wait_visuals=wait_visuals
+            )
+    return pipeline.run(
+        scenario, out=out, overrides=overrides, name=name, wait_visuals=wait_visuals
+    )
 
 
 @app.command()

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from crashlab.errors import ExportError, ScenarioError, SolverError
-from crashlab.export import PlotWorker, visuals_wanted, write_results
+from crashlab.export import PlotWorker, RunFiles, visuals_wanted, write_results
 from crashlab.interrupts import interrupt_wins
 from crashlab.model.build import build_model
 from crashlab.names import check_name, output_folder
@@ -138,12 +138,17 @@ def run(
     overrides: Iterable[str] | Mapping[str, Any] | None = None,
     *,
     name: str | None = None,
-) -> tuple[RunResult, dict[str, Path]]:
+    wait_visuals: bool = True,
+) -> tuple[RunResult, RunFiles]:
     """Load, simulate and write a scenario: what ``crashlab run`` does.
 
     Results go to :func:`default_output_dir` (written atomically; the name is checked before
     anything is solved). A run that blew up still writes what it computed -- every file that
     can be written from it -- then raises SolverError, whose ``folder`` says where.
+
+    ``wait_visuals=False`` returns once the numbers (tables, ISO-MME, run.json) are written;
+    the figures, animation and report page are then drawn by a detached process, and
+    ``files.wait_visuals()`` (or ``files.visuals.wait()``) waits for them.
     """
     t0 = wallclock.perf_counter()
     texts = override_texts(overrides)
@@ -155,14 +160,15 @@ def run(
     scenario = load_scenario(path, overrides)
     folder = default_output_dir(scenario, out, texts, name)
     loaded = wallclock.perf_counter()
-    # the plotting process starts now so that its matplotlib import overlaps the solve
-    worker = PlotWorker() if visuals_wanted(scenario) else None
+    # the plotting process starts now so that its matplotlib import overlaps the solve (a
+    # detached drawing imports it after the return instead)
+    worker = PlotWorker() if wait_visuals and visuals_wanted(scenario) else None
     try:
         result = simulate(scenario)
         result.wall_times["load"] = loaded - t0
         result.overrides = texts
         try:
-            files = write_results(result, folder, plot_worker=worker)
+            files = write_results(result, folder, plot_worker=worker, wait_visuals=wait_visuals)
         except ExportError as error:
             if result.complete:
                 raise

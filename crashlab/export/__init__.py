@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from crashlab.errors import ExportError
-from crashlab.export import tables
+from crashlab.export import tables, visuals
 from crashlab.export.atomic import (
     atomic_directory,
     atomic_path,
@@ -47,6 +47,7 @@ from crashlab.export.tables import (
 ISOMME_FOLDER = "isomme"  # the run as an ISO-MME test (crashlab.export.isomme)
 
 if TYPE_CHECKING:  # pragma: no cover
+    from crashlab.export.visuals import Visuals
     from crashlab.result import RunResult
 
 # matplotlib costs ~0.35 s to import: the plot module is loaded on first use only
@@ -70,6 +71,7 @@ def __getattr__(name: str) -> Any:
 
 __all__ = [
     "PlotWorker",
+    "RunFiles",
     "visuals_wanted",
     "CSV_FILE",
     "ISOMME_FOLDER",
@@ -98,13 +100,31 @@ __all__ = [
 ]
 
 
+class RunFiles(dict):
+    """File name -> path of a written results folder (a dict), with ``visuals``: the handle of
+    a detached drawing (:class:`crashlab.export.visuals.Visuals`), or None when the visuals
+    were drawn before the return (or not asked for)."""
+
+    visuals: Visuals | None = None
+
+    def wait_visuals(self, timeout: float | None = None) -> dict[str, Path]:
+        """Wait for a detached drawing (no-op without one); add its files; return self."""
+        if self.visuals is not None:
+            for path in self.visuals.wait(timeout):
+                self[path.name] = path
+            self.visuals.close()
+            self.visuals = None
+        return self
+
+
 def write_results(
     result: RunResult,
     out_dir: str | os.PathLike[str],
     *,
     plots_enabled: bool | None = None,
     plot_worker: PlotWorker | None = None,
-) -> dict[str, Path]:
+    wait_visuals: bool = True,
+) -> RunFiles:
     """Write every output of ``result`` into ``out_dir`` (created or replaced atomically).
 
     Args:
@@ -115,6 +135,10 @@ def write_results(
             scenario's ``output.plots``, ``output.animation`` and ``output.report``.
         plot_worker: a :class:`PlotWorker` started earlier (its matplotlib import then
             overlaps the solve); a new one is started otherwise.
+        wait_visuals: False: return once the numbers are written and let a detached process
+            draw the visuals (figures, animation, page) into the folder afterwards
+            (``files.visuals`` is its handle; see crashlab.export.visuals). Only for a
+            complete run on Linux; elsewhere the visuals are drawn before the return.
 
     Returns:
         File name -> final path (e.g. ``"results.xlsx" -> out_dir/results.xlsx``), in writing
@@ -135,6 +159,7 @@ def write_results(
     # says which could not.
     strict = result.complete
     result.export_problems = []
+    detached = plots_enabled and not wait_visuals and strict and visuals.can_detach()
 
     def attempt(label: str, write: Callable[[], Any]) -> Any:
         if strict:
@@ -146,50 +171,85 @@ def write_results(
             return None
 
     started = time.perf_counter()
-    with atomic_directory(final) as tmp:
-        # plots in a second process while the tables are written
-        worker = None
-        if plots_enabled:
-            worker = plot_worker if plot_worker is not None else PlotWorker()
+    held: list[int] = []  # the detached drawing's folder descriptor and marker lock
+    try:
+        with atomic_directory(final) as tmp:
+            # plots in a second process while the tables are written
+            worker = None
+            if plots_enabled and not detached:
+                worker = plot_worker if plot_worker is not None else PlotWorker()
+                try:
+                    worker.submit(result, tmp)
+                except Exception as error:
+                    worker.close()
+                    if strict:
+                        raise
+                    result.export_problems.append(f"plots: {type(error).__name__}: {error}")
+                    worker = None
+            elif plot_worker is not None:
+                plot_worker.close()
             try:
-                worker.submit(result, tmp)
-            except Exception as error:
-                worker.close()
-                if strict:
-                    raise
-                result.export_problems.append(f"plots: {type(error).__name__}: {error}")
-                worker = None
-        elif plot_worker is not None:
-            plot_worker.close()
-        try:
-            # Module-attribute calls (not names imported above) so a monkeypatched writer is
-            # the one used -- the atomicity tests rely on that.
-            written = [
-                attempt(
-                    SCENARIO_FILE, lambda: tables.write_scenario_yaml(result, tmp / SCENARIO_FILE)
-                ),
-                attempt(CSV_FILE, lambda: tables.write_csv(result, tmp / CSV_FILE)),
-                attempt(XLSX_FILE, lambda: tables.write_xlsx(result, tmp / XLSX_FILE)),
-            ]
-            if tables.scenario_value(result.scenario, "output.isomme", True):
-                # the ISO/TS 13499 test other crash tools read: isomme/<name>.mme + Channel/
-                isomme = importlib.import_module("crashlab.export.isomme")
-                if attempt(
-                    ISOMME_FOLDER,
-                    lambda: isomme.write_result_isomme(result, tmp / ISOMME_FOLDER),
-                ) is not None:
-                    written.append(tmp / ISOMME_FOLDER)
-        except BaseException:
+                # Module-attribute calls (not names imported above) so a monkeypatched writer
+                # is the one used -- the atomicity tests rely on that.
+                written = [
+                    attempt(
+                        SCENARIO_FILE,
+                        lambda: tables.write_scenario_yaml(result, tmp / SCENARIO_FILE),
+                    ),
+                    attempt(CSV_FILE, lambda: tables.write_csv(result, tmp / CSV_FILE)),
+                    attempt(XLSX_FILE, lambda: tables.write_xlsx(result, tmp / XLSX_FILE)),
+                ]
+                if tables.scenario_value(result.scenario, "output.isomme", True):
+                    # the ISO/TS 13499 test other crash tools read: isomme/<name>.mme + Channel/
+                    isomme = importlib.import_module("crashlab.export.isomme")
+                    if (
+                        attempt(
+                            ISOMME_FOLDER,
+                            lambda: isomme.write_result_isomme(result, tmp / ISOMME_FOLDER),
+                        )
+                        is not None
+                    ):
+                        written.append(tmp / ISOMME_FOLDER)
+            except BaseException:
+                if worker is not None:
+                    worker.close()
+                raise
+            state = {"status": "none"}
             if worker is not None:
-                worker.close()
-            raise
-        if worker is not None:
-            written += attempt("plots", worker.wait) or []
-        written = [p for p in written if p is not None]
-        # run.json last: it lists the other files and marks the folder as crashlab results.
-        result.wall_times["export"] = time.perf_counter() - started
-        written.append(tables.write_run_json(result, tmp / RUN_FILE, [p.name for p in written]))
-    return {p.name: final / p.name for p in written}
+                drawn = attempt("plots", worker.wait)
+                written += drawn or []
+                state = {"status": "complete" if drawn is not None else "failed"}
+            elif detached:
+                # the marker is locked before the folder is swapped in: from its first moment
+                # in place, the folder says (and a later run sees) that it is being drawn
+                written.append(visuals.write_marker(tmp))
+                held.append(os.open(tmp, os.O_RDONLY | os.O_DIRECTORY))
+                held.append(visuals.lock_marker(tmp))
+                state = {"status": "pending"}
+            written = [p for p in written if p is not None]
+            # run.json last: it lists the other files and marks the folder as crashlab results.
+            result.wall_times["export"] = time.perf_counter() - started
+            written.append(
+                tables.write_run_json(result, tmp / RUN_FILE, [p.name for p in written], state)
+            )
+    except BaseException:
+        for fd in held:
+            os.close(fd)
+        raise
+    files = RunFiles((p.name, final / p.name) for p in written)
+    if detached:
+        dir_fd, lock_fd = held
+        try:
+            pid = visuals.detach(result, dir_fd, lock_fd, _write_plots)
+        except OSError:  # no fork (process limit, memory): drawn here, as if waited for
+            pid = None
+            visuals.draw_in_process(result, dir_fd, _write_plots)
+        finally:
+            os.close(lock_fd)  # the drawing process has its own copy (and so the lock)
+        files.visuals = visuals.Visuals(final, dir_fd, pid)
+        if pid is None:
+            files.wait_visuals()
+    return files
 
 
 def _can_fork() -> bool:

@@ -17,6 +17,7 @@ import os
 import re
 import secrets
 import shutil
+import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -29,6 +30,10 @@ RESULTS_MARKER = "run.json"
 
 # Inside a temporary results folder while it is built; locked by the process building it.
 OWNER_FILE = ".crashlab-owner"
+# Inside a results folder whose visuals a detached process still draws; locked by that process
+# (crashlab.export.visuals). A folder is not replaced or removed while its lock is held.
+VISUALS_PENDING = "visuals.pending"
+VISUALS_WAIT = 300.0  # s: longest wait for another process's drawing (figures ~1 s, video ~3 s)
 _TEMP_DIR = re.compile(r"\..+\.tmp-[0-9a-f]{8}")
 
 try:  # POSIX; elsewhere temporary folders are not claimed, and never cleaned up
@@ -129,6 +134,35 @@ def _release(folder: Path, fd: int | None) -> None:
         os.close(fd)
 
 
+def visuals_being_drawn(folder: Path) -> bool:
+    """Whether a live process holds the lock on ``folder``'s visuals marker."""
+    if fcntl is None:
+        return False
+    try:
+        fd = os.open(folder / VISUALS_PENDING, os.O_RDONLY | os.O_NOFOLLOW)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except OSError:
+        return True
+    finally:
+        os.close(fd)
+    return False
+
+
+def wait_for_visuals(folder: Path, timeout: float = VISUALS_WAIT) -> bool:
+    """Wait until no process draws into ``folder`` any more; False if ``timeout`` [s] passed."""
+    deadline = time.monotonic() + timeout
+    delay = 0.005
+    while visuals_being_drawn(folder):
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(delay)
+        delay = min(2 * delay, 0.1)
+    return True
+
+
 def clean_stale_temporaries(parent: str | os.PathLike[str]) -> list[Path]:
     """Remove abandoned temporary results folders in ``parent``; return what was removed.
 
@@ -148,6 +182,8 @@ def clean_stale_temporaries(parent: str | os.PathLike[str]) -> list[Path]:
         if not _TEMP_DIR.fullmatch(entry.name) or not entry.is_dir(follow_symlinks=False):
             continue
         folder = Path(entry.path)
+        if visuals_being_drawn(folder):  # its builder is gone, its drawing process is not
+            continue
         try:
             fd = os.open(folder / OWNER_FILE, os.O_RDWR | os.O_NOFOLLOW)
         except OSError:  # no owner file: not ours to judge
@@ -208,6 +244,15 @@ def atomic_directory(
         shutil.rmtree(tmp, ignore_errors=True)
         raise
 
+    # A detached process may still draw the visuals of the folder being replaced: let it finish
+    # (it writes through a descriptor of that folder, but the folder must not be deleted under it)
+    if not wait_for_visuals(target):
+        _release(tmp, owner)
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise ExportError(
+            f"cannot replace {target}: the visuals of its previous run are still being drawn "
+            f"after {VISUALS_WAIT:g} s (see its {VISUALS_PENDING}); try again later"
+        )
     old: Path | None = None
     try:
         if target.exists():
@@ -223,4 +268,7 @@ def atomic_directory(
     # the owner file came along (so the folder was claimed up to the rename); it goes now
     _release(target, owner)
     if old is not None:
+        # a run that swapped its folder in between the wait above and the rename (two runs
+        # into one folder at once) may have started drawing into it: deleted once done
+        wait_for_visuals(old)
         shutil.rmtree(old, ignore_errors=True)

@@ -393,8 +393,14 @@ def versions() -> dict[str, str | None]:
     return out
 
 
-def run_info(result: RunResult, files: Sequence[str] | None = None) -> dict[str, Any]:
-    """The content of ``run.json`` as a JSON-ready dict (NaN/inf become null)."""
+def run_info(
+    result: RunResult,
+    files: Sequence[str] | None = None,
+    visuals: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
+    """The content of ``run.json`` as a JSON-ready dict (NaN/inf become null); ``visuals``:
+    the state of the figures, animation and page (``{"status": "pending"}`` while a detached
+    process draws them, see crashlab.export.visuals)."""
     sc = result.scenario
     info: dict[str, Any] = {
         "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
@@ -420,16 +426,21 @@ def run_info(result: RunResult, files: Sequence[str] | None = None) -> dict[str,
     }
     if getattr(result, "export_problems", None):
         info["export_problems"] = list(result.export_problems)
+    if visuals is not None:
+        info["visuals"] = dict(visuals)
     if files is not None:
         info["files"] = list(files)
     return jsonable(info)
 
 
 def write_run_json(
-    result: RunResult, path: str | os.PathLike[str], files: Sequence[str] | None = None
+    result: RunResult,
+    path: str | os.PathLike[str],
+    files: Sequence[str] | None = None,
+    visuals: Mapping[str, Any] | None = None,
 ) -> Path:
     """Write ``run.json`` (see :func:`run_info`); ``files`` lists the folder's other files."""
-    text = json.dumps(run_info(result, files), indent=2, allow_nan=False) + "\n"
+    text = json.dumps(run_info(result, files, visuals), indent=2, allow_nan=False) + "\n"
     return atomic_write_text(path, text)
 
 
