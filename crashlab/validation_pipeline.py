@@ -35,6 +35,31 @@ from crashlab.validation.corridor import corridor_reports
 from crashlab.validation.errors import ValidationError
 
 
+# An active headrest's run converges to first order in the step (its trigger and force onset
+# are events inside a step): at the scenario's own step its head curve is converged for the
+# head peak (within 1%), but a curve metric over the whole pulse is not quite. Measured on
+# rear_33kmh against a synthetic 10 kHz test (benchmarks/bench_speed.py, section 2), against the
+# 0.1 ms run: at 2 ms ISO/TS 18571 +0.0043, head WAPE +0.18 points (limits 0.005 and 0.2); at
+# 1 ms +0.0021 and +0.065, for 2.8 s instead of 2.3 s CPU. Passive runs stay at their step
+# (+0.0019 and +0.03 at 2 ms).
+ACTIVE_STEP_DIVISOR = 2
+
+
+def active_step_override(scenario: object, applied: Iterable[str]) -> str | None:
+    """``solver.step=<half the scenario's>`` for a validation run of an active headrest, or
+    None (passive, a T1-driven run, or a step the test or the user set)."""
+    from crashlab.export.tables import scenario_value
+
+    if any(text.partition("=")[0].strip() == "solver.step" for text in applied):
+        return None
+    if scenario_value(scenario, "headrest.mode", "passive") != "active":
+        return None
+    step = scenario_value(scenario, "solver.step")
+    if step is None:
+        return None
+    return f"solver.step={float(step) * 1e3 / ACTIVE_STEP_DIVISOR:.12g} ms"
+
+
 def validate(
     scenario: str | Path | None,
     data: str | Path,
@@ -50,7 +75,8 @@ def validate(
     """Load the test in ``data``, simulate ``scenario`` (default: the one the test names) and
     compare; write the report folder to ``out`` (default ``results/validation/<test>``).
 
-    The run gets ``solver.step`` = ``solver_step`` [s] (None keeps the scenario's) and
+    The run gets ``solver.step`` = ``solver_step`` [s] (None keeps the scenario's, halved for
+    an active headrest: :data:`ACTIVE_STEP_DIVISOR`) and
     ``output.sample_rate`` = ``sample_rate`` [Hz] (default 10 kHz), then the test's own
     overrides, then ``overrides``. Raises MeasuredDataError (bad test data), ScenarioError,
     SolverError (exit 3), ValidationError.
@@ -72,7 +98,12 @@ def validate(
         )
     rate = float(sample_rate or DEFAULT_RATE)
     applied = simulation_overrides(rate, solver_step) + list(test.overrides) + list(overrides)
-    result = check_complete(simulate(load_scenario(path, applied)))
+    scenario = load_scenario(path, applied)
+    finer = active_step_override(scenario, applied) if solver_step is None else None
+    if finer is not None:
+        applied.append(finer)
+        scenario = load_scenario(path, applied)
+    result = check_complete(simulate(scenario))
     report = compare(
         test, result, criterion=criterion, sample_rate=rate, window=window, overrides=applied
     )

@@ -193,7 +193,7 @@ def _update_run_json(folder: Path, record: dict[str, Any]) -> None:
     info = json.loads(path.read_text(encoding="utf-8"))
     info["visuals"] = record
     files = [n for n in info.get("files", []) if n != VISUALS_PENDING]
-    files[-1:-1] = [n for n in record["files"] if n not in files]  # run.json stays last
+    files += [n for n in record["files"] if n not in files]  # as a waited run lists them
     info["files"] = files
     atomic_write_text(path, json.dumps(info, indent=2, allow_nan=False) + "\n")
 

@@ -1,0 +1,122 @@
+"""Visuals drawn by a detached process (write_results(wait_visuals=False)): the numbers are
+complete at the return, the folder says what is still drawn, failures and deaths are recorded,
+and a later run into the same folder never corrupts it. On a synthetic RunResult (figures only).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import time
+from pathlib import Path
+
+import pytest
+from test_export_plots import make_result  # tests/unit is on sys.path (pytest's rootdir mode)
+
+from crashlab.errors import ExportError
+from crashlab.export import PLOT_FILES, RUN_FILE, plots, write_results
+from crashlab.export.atomic import VISUALS_PENDING
+from crashlab.export.visuals import VISUALS_ERROR, can_detach, visuals_status
+
+pytestmark = pytest.mark.skipif(not can_detach(), reason="detached drawing needs Linux /proc")
+WAIT = 60.0  # s: a figure set takes about 1 s here; a hang is a failure, not a slow machine
+
+
+def _info(folder: Path) -> dict:
+    return json.loads((folder / RUN_FILE).read_text())
+
+
+def _slow_plots(monkeypatch: pytest.MonkeyPatch, seconds: float) -> None:
+    """The figures, drawn ``seconds`` late (the fork copies the patched module)."""
+    real = plots.write_plots
+
+    def slow(result, out_dir):
+        time.sleep(seconds)
+        return real(result, out_dir)
+
+    monkeypatch.setattr(plots, "write_plots", slow)
+
+
+def test_numbers_at_return_visuals_after(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    waited = tmp_path / "waited"
+    write_results(make_result(), waited)
+    _slow_plots(monkeypatch, 0.5)  # still drawing when write_results returns, surely
+    out = tmp_path / "detached"
+    files = write_results(make_result(), out, wait_visuals=False)
+    assert files.visuals is not None and files.visuals.pid != os.getpid()
+    # the numbers are all there; the folder and run.json say the rest is being drawn
+    assert {"results.csv", "results.xlsx", "scenario.resolved.yaml", RUN_FILE} <= set(files)
+    assert (out / VISUALS_PENDING).is_file() and visuals_status(out) == "pending"
+    assert _info(out)["visuals"] == {"status": "pending"}
+    assert not any((out / name).exists() for name in PLOT_FILES)
+    assert (out / "results.csv").read_bytes() == (waited / "results.csv").read_bytes()
+
+    files.wait_visuals(WAIT)
+    assert all(name in files for name in PLOT_FILES)
+    assert not (out / VISUALS_PENDING).exists() and visuals_status(out) == "complete"
+    info = _info(out)
+    assert info["visuals"]["status"] == "complete"
+    assert info["files"][-len(PLOT_FILES) :] == list(PLOT_FILES)  # added, marker dropped
+    for name in PLOT_FILES:  # the same figures as drawn before the return
+        assert (out / name).read_bytes() == (waited / name).read_bytes(), name
+    # no temporary file or folder left anywhere
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["detached", "waited"]
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]
+
+
+def test_a_failure_is_recorded_in_the_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def broken(result, out_dir):
+        raise RuntimeError("no ink")
+
+    monkeypatch.setattr(plots, "write_plots", broken)
+    out = tmp_path / "results"
+    files = write_results(make_result(), out, wait_visuals=False)
+    with pytest.raises(ExportError, match="RuntimeError: no ink"):
+        files.wait_visuals(WAIT)
+    assert visuals_status(out) == "failed"
+    assert "RuntimeError: no ink" in (out / VISUALS_ERROR).read_text()
+    record = _info(out)["visuals"]
+    assert record["status"] == "failed" and record["error"] == "RuntimeError: no ink"
+    assert not (out / VISUALS_PENDING).exists()
+    assert (out / "results.xlsx").is_file()  # the numbers are not touched by the failure
+
+
+def test_a_later_run_waits_for_the_drawing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    _slow_plots(monkeypatch, 1.5)
+    out = tmp_path / "results"
+    first = write_results(make_result(), out, wait_visuals=False)
+    assert visuals_status(out) == "pending"
+    start = time.monotonic()
+    # the same folder again (tables only): swapped in only once the first drawing is done
+    write_results(make_result(trigger=None), out, plots_enabled=False)
+    assert time.monotonic() - start > 0.5  # it did wait (the drawing sleeps 1.5 s first)
+    assert first.visuals is not None and first.visuals.done()
+    assert _info(out)["visuals"] == {"status": "none"}
+    # nothing of the first drawing in the new folder, nothing left beside it
+    assert not any((out / name).exists() for name in (*PLOT_FILES, VISUALS_PENDING))
+    assert [p.name for p in tmp_path.iterdir()] == ["results"]
+
+
+def test_a_killed_drawer_leaves_its_marker(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    _slow_plots(monkeypatch, 30.0)
+    out = tmp_path / "results"
+    files = write_results(make_result(), out, wait_visuals=False)
+    assert files.visuals is not None and files.visuals.pid is not None
+    os.kill(files.visuals.pid, signal.SIGKILL)
+    deadline = time.monotonic() + WAIT
+    while visuals_status(out) == "pending" and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert visuals_status(out) == "abandoned"
+    assert (out / VISUALS_PENDING).is_file()  # what a reader finds: the drawing never ended
+    with pytest.raises(ExportError, match="ended without finishing"):
+        files.wait_visuals(WAIT)
+    start = time.monotonic()
+    write_results(make_result(), out, plots_enabled=False)  # replaced at once: nobody draws
+    assert time.monotonic() - start < 20.0
+    assert not (out / VISUALS_PENDING).exists()
+    assert [p.name for p in tmp_path.iterdir()] == ["results"]
