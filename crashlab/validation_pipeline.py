@@ -34,7 +34,6 @@ from crashlab.validation.compare import (
 from crashlab.validation.corridor import corridor_reports
 from crashlab.validation.errors import ValidationError
 
-
 # An active headrest's run converges to first order in the step (its trigger and force onset
 # are events inside a step): at the scenario's own step its head curve is converged for the
 # head peak (within 1%), but a curve metric over the whole pulse is not quite. Measured on
