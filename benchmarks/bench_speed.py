@@ -57,23 +57,35 @@ def plain(newton: str = "modified") -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def crashlab_run(out: Path, source: Path | None = None) -> tuple[float, dict]:
+def crashlab_run(
+    out: Path, source: Path | None = None, detached: bool = False
+) -> tuple[float, dict]:
     """Wall time [s] of ``crashlab run`` as a subprocess, and its run.json; ``source``: a
-    folder holding another ``crashlab`` package to run instead (the code before a change)."""
+    folder holding another ``crashlab`` package to run instead (the code before a change).
+
+    ``detached``: ``--no-wait-visuals`` (what a run from a terminal does): the time is the
+    command's; then the benchmark waits for the visuals (so the next figure is not disturbed)
+    and takes their CPU time from run.json."""
     env = dict(os.environ)
     if source is not None:
         env["PYTHONPATH"] = str(source)
     start, cpu = time.perf_counter(), children_cpu()
     subprocess.run(
-        [sys.executable, "-m", "crashlab", "run", str(SCENARIO), "--out", str(out)],
+        [sys.executable, "-m", "crashlab", "run", str(SCENARIO), "--out", str(out)]
+        + (["--no-wait-visuals"] if detached else []),
         capture_output=True,
         check=True,
         env=env,
         cwd=out.parent,  # not the repository: its crashlab would shadow ``source``
     )
     wall = time.perf_counter() - start
-    info = json.loads((out / "rear_33kmh" / "run.json").read_text())
-    info["cpu"] = children_cpu() - cpu  # the run and its plot worker [s]
+    used = children_cpu() - cpu  # the run and its plot worker [s] (not a detached drawing)
+    folder = out / "rear_33kmh"
+    deadline = time.monotonic() + 120.0
+    while (folder / "visuals.pending").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    info = json.loads((folder / "run.json").read_text())
+    info["cpu"] = used
     return wall, info
 
 
@@ -141,6 +153,9 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
     for key in (
         "run wall",
         "run cpu",
+        "detached wall",
+        "detached cpu",
+        "visuals cpu",
         "solve cpu",
         "solve",
         "settle",
@@ -165,6 +180,10 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
         wall, info = crashlab_run(tmp / f"run{k}")
         rows["run wall"].append(wall)
         rows["run cpu"].append(info["cpu"])
+        wall_d, info_d = crashlab_run(tmp / f"detached{k}", detached=True)
+        rows["detached wall"].append(wall_d)
+        rows["detached cpu"].append(info_d["cpu"])
+        rows["visuals cpu"].append(info_d["visuals"]["cpu_seconds"])
         rows["solve cpu"].append(crashlab_solve_cpu(None, tmp)["cpu"])
         for key in ("solve", "settle", "load", "build", "signals", "export"):
             rows[key].append(info["wall_times"][key])
@@ -189,8 +208,9 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
             )
         loads.append(os.getloadavg()[0])
         print(
-            f"  repeat {k + 1}: peer solve {p['solve']:.3f} s, crashlab run {wall:.3f} s, "
-            f"solve {info['wall_times']['solve']:.3f} s  ({load()})",
+            f"  repeat {k + 1}: peer solve {p['solve']:.3f} s, crashlab run {wall:.3f} s "
+            f"(--no-wait-visuals {wall_d:.3f} s), solve {info['wall_times']['solve']:.3f} s "
+            f"({load()})",
             flush=True,
         )
     crash_peak = _summary_peak(tmp / "run0" / "rear_33kmh")
@@ -205,6 +225,8 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
         ("peer cpu", "CPU peer: plain Exudyn solve"),
         ("solve cpu", "CPU crashlab settle + solve"),
         ("run cpu", "CPU crashlab run (whole)"),
+        ("detached cpu", "CPU run --no-wait-visuals"),
+        ("visuals cpu", "CPU its detached visuals"),
         ("import cpu", "CPU import crashlab.pipeline"),
     ):
         line = f"{label:34s} {med(rows[key]):9.3f} {med(rows[key]) / peer_cpu:13.2f}"
@@ -215,6 +237,7 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
     for key, label in (
         ("peer solve", "peer: plain Exudyn solve"),
         ("run wall", "crashlab run (whole, subprocess)"),
+        ("detached wall", "crashlab run --no-wait-visuals"),
         ("solve", "crashlab solve (SolveDynamic)"),
         ("settle", "crashlab settle"),
         ("import", "import crashlab.pipeline"),
