@@ -34,7 +34,22 @@ from pathlib import Path
 import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+
+
+def _source(argv: list[str]) -> Path | None:
+    """``--source DIR``: a folder holding another crashlab package (the code before a change,
+    e.g. from ``git archive <commit> crashlab``), imported here and by the Dask workers."""
+    if "--source" in argv:
+        return Path(argv[argv.index("--source") + 1]).resolve()
+    return None
+
+
+SOURCE = _source(sys.argv)
+sys.path.insert(0, str(SOURCE or ROOT))
+if SOURCE is not None:  # the workers are fresh interpreters: they need it too
+    os.environ["PYTHONPATH"] = os.pathsep.join(
+        [str(SOURCE), *filter(None, [os.environ.get("PYTHONPATH")])]
+    )
 
 from crashlab.study.calibrate import load_calibration, run_calibration  # noqa: E402
 from crashlab.study.runner import run_one  # noqa: E402
@@ -102,6 +117,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--methods", nargs="+", default=["tpe", "cmaes", "random"])
     ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--source", type=Path, default=None, help="another crashlab package")
     args = ap.parse_args()
     out = args.out or Path(tempfile.mkdtemp(prefix="bench_calibrate_"))
     out.mkdir(parents=True, exist_ok=True)
@@ -126,8 +142,10 @@ def main() -> None:
             "largest_parameter_error_percent": max(abs(e) for e in errors.values()),
         }
         report["methods"][method] = entry
+        entry["evaluations_per_s"] = res.ran / wall
         print(
-            f"{method:7s} {wall:7.1f} s  {res.ran} runs  best {best.objectives['fit']:.3f}"
+            f"{method:7s} {wall:7.1f} s  {res.ran} runs ({res.ran / wall:.2f}/s)  "
+            f"best {best.objectives['fit']:.3f}"
             f" (evaluation {best.index})  parameter errors "
             + ", ".join(f"{p.split('.')[-1]} {e:+.1f}%" for p, e in errors.items()),
             flush=True,

@@ -31,7 +31,22 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+
+
+def _source(argv: list[str]) -> Path | None:
+    """``--source DIR``: a folder holding another crashlab package (the code before a change,
+    e.g. from ``git archive <commit> crashlab``), imported here and by the Dask workers."""
+    if "--source" in argv:
+        return Path(argv[argv.index("--source") + 1]).resolve()
+    return None
+
+
+SOURCE = _source(sys.argv)
+sys.path.insert(0, str(SOURCE or ROOT))
+if SOURCE is not None:  # the workers are fresh interpreters: they need it too
+    os.environ["PYTHONPATH"] = os.pathsep.join(
+        [str(SOURCE), *filter(None, [os.environ.get("PYTHONPATH")])]
+    )
 
 from crashlab.study.runner import execute  # noqa: E402
 from crashlab.study.spec import load_study  # noqa: E402
@@ -64,6 +79,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", type=int, default=200)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--source", type=Path, default=None, help="another crashlab package")
+    ap.add_argument(
+        "--parallel-only", action="store_true", help="only the Dask run: its rate, no efficiency"
+    )
     args = ap.parse_args(argv)
     out = args.out or Path(tempfile.mkdtemp(prefix="bench_sweep-"))
     out.mkdir(parents=True, exist_ok=True)
@@ -73,8 +92,10 @@ def main(argv: list[str] | None = None) -> int:
     )
     study = load_study(study_path)
     load_before = os.getloadavg()  # other processes sharing the cores skew the efficiency
+    import crashlab
 
-    ser = execute(study, out / "serial", scheduler="serial")
+    print(f"crashlab from {Path(crashlab.__file__).parent}", flush=True)
+    ser = None if args.parallel_only else execute(study, out / "serial", scheduler="serial")
 
     from distributed import Client, LocalCluster
 
@@ -94,12 +115,23 @@ def main(argv: list[str] | None = None) -> int:
         client.close()
         cluster.close()
 
+    n = args.runs
+    rate = n / par.wall_time
+    print(
+        f"bench_sweep: {n} runs on {args.workers} Dask workers in {par.wall_time:.1f} s "
+        f"(+ {start:.1f} s cluster start): {rate:.3f} runs/s ({n / (par.wall_time + start):.3f} "
+        f"with the start); load average {load_before[0]:.2f} -> {os.getloadavg()[0]:.2f}"
+    )
+    if ser is None:
+        with Store(out / "dask" / STORE_FILE) as b:
+            failed = sum(r["status"] != "ok" for r in b.rows())
+        print(f"  runs not ok: {failed}")
+        return 0
     with Store(out / "serial" / STORE_FILE) as a, Store(out / "dask" / STORE_FILE) as b:
         ra, rb = list(a.rows()), list(b.rows())
     same = [json.dumps(x["summary"]) for x in ra] == [json.dumps(x["summary"]) for x in rb]
     failed = sum(r["status"] != "ok" for r in ra)
 
-    n = args.runs
     eff = ser.wall_time / (args.workers * par.wall_time)
     per_run_serial = ser.wall_time / n
     model_serial = sum(ser.run_model_times) / n
@@ -112,6 +144,7 @@ def main(argv: list[str] | None = None) -> int:
         "not_ok_runs": failed,
         "T_serial_s": ser.wall_time,
         "T_parallel_s": par.wall_time,
+        "runs_per_s_parallel": rate,
         "cluster_start_s": start,
         "parallel_efficiency": eff,
         "parallel_efficiency_with_start": ser.wall_time / (args.workers * (par.wall_time + start)),

@@ -20,6 +20,7 @@ time per frame at :data:`FPS` frames per second.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from collections.abc import Callable, Sequence
@@ -436,6 +437,7 @@ _SIGNALS = (
 _LINE_STYLES = ("-", "--")
 
 
+@functools.lru_cache(maxsize=256)  # a few colours, asked for ~50 times a frame
 def _rgba(colour: str, alpha: float = 1.0) -> tuple[int, int, int, int]:
     from matplotlib.colors import to_rgb
 
@@ -469,10 +471,13 @@ class _Panel:
         m = self.matrix
         x = m[0, 0] * xz[:, 0] + m[0, 1] * xz[:, 1] + m[0, 2]
         y = m[1, 0] * xz[:, 0] + m[1, 1] * xz[:, 1] + m[1, 2]
-        # far outside the picture (a part thrown out of view) Pillow needs bounded numbers
-        x = np.clip(np.nan_to_num(x - self.box[0]), -1e5, 1e5)
-        y = np.clip(np.nan_to_num(self.height - y - self.box[1]), -1e5, 1e5)
-        return list(zip(x, y, strict=True))
+        # far outside the picture (a part thrown out of view) Pillow needs bounded numbers;
+        # NaN is drawn at 0 (what np.nan_to_num gave, at a fifth of its cost)
+        x = np.clip(x - self.box[0], -1e5, 1e5)
+        y = np.clip(self.height - y - self.box[1], -1e5, 1e5)
+        x[np.isnan(x)] = 0.0
+        y[np.isnan(y)] = 0.0
+        return list(zip(x.tolist(), y.tolist(), strict=True))
 
     def scale(self) -> float:
         """Pixels per data unit along x."""

@@ -30,8 +30,10 @@ import json
 import os
 import resource
 import signal
+import sys
 import time
 import traceback
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -121,6 +123,10 @@ def _draw_and_finish(
             os.dup2(null, fd)
         os.close(null)
         _close_pipes(keep=(dir_fd, lock_fd))
+        # fresh stream objects: a thread of the caller (a spinner) may have held the old ones'
+        # locks at the fork, and that thread does not exist here to release them
+        sys.stdout = sys.stderr = open(os.devnull, "w")  # noqa: SIM115 - lives until _exit
+        warnings.simplefilter("ignore")  # nobody reads them
         code = 0 if draw_in_process(result, dir_fd, draw) == COMPLETE else 1
     finally:
         os._exit(code)  # never back into the caller's code (this is a fork of it)
