@@ -8,8 +8,10 @@ the same load. Every line carries the 1-minute load average when it was measured
     python benchmarks/bench_speed.py [--repeat 5] [--skip-validate]
 
 Sections: (1) peer solve and crashlab's ``crashlab run`` / solve / phases, as ratios to the
-peer's solve; (2) ``crashlab validate`` on rear_33kmh per test, at the old 0.1 ms step and at
-the scenario's own step, with the ISO/TS 18571 rating and WAPE of both (the "measured" test is
+peer's solve, and ``crashlab run --no-wait-visuals`` with the CPU of its detached drawing;
+(2) ``crashlab validate`` on rear_33kmh per test, at the old 0.1 ms step, at validate's default
+(the scenario's step, halved for an active headrest) and, active, at the scenario's 2 ms, with
+the ISO/TS 18571 rating and WAPE of each (the "measured" test is
 synthetic: a 0.1 ms run with a stiffer neck and seat back, written in lab units). Writes only
 into a temporary folder.
 """
@@ -325,9 +327,12 @@ def section_validate(tmp: Path, repeat: int) -> None:
         )
         data = write_test(tmp / f"test_rear_33kmh_{mode}", crashlab.simulate(sc), overrides)
         reference: dict[str, tuple[float, float]] = {}
-        for label, step in (("0.1 ms (before)", 1e-4), ("scenario's own", None)):
+        steps = [("0.1 ms (reference)", 1e-4), ("default", None)]
+        if mode == "active":  # the default halves an active run's step: the step it had
+            steps.append(("scenario's 2 ms", 2e-3))
+        for label, step in steps:
             times, cpus, report = [], [], None
-            for _ in range(repeat if step is None else 1):
+            for _ in range(1 if step == 1e-4 else repeat):
                 start, cpu = time.perf_counter(), time.process_time()
                 report = validate(None, data, solver_step=step, write=False)
                 times.append(time.perf_counter() - start)

@@ -41,9 +41,14 @@ def _slow_plots(monkeypatch: pytest.MonkeyPatch, seconds: float) -> None:
 def test_numbers_at_return_visuals_after(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     waited = tmp_path / "waited"
     write_results(make_result(), waited)
-    _slow_plots(monkeypatch, 0.5)  # still drawing when write_results returns, surely
+    _slow_plots(monkeypatch, 1.0)  # still drawing when write_results returns, surely
     out = tmp_path / "detached"
+    # a pipe like the one a caller of `crashlab run` reads its output from, to the end
+    read_end, write_end = os.pipe()
     files = write_results(make_result(), out, wait_visuals=False)
+    os.close(write_end)
+    with os.fdopen(read_end, "rb") as pipe:
+        assert pipe.read() == b""  # at once: the drawing process holds no copy of it
     assert files.visuals is not None and files.visuals.pid != os.getpid()
     # the numbers are all there; the folder and run.json say the rest is being drawn
     assert {"results.csv", "results.xlsx", "scenario.resolved.yaml", RUN_FILE} <= set(files)
