@@ -4,7 +4,8 @@
 ``scenario.resolved.yaml``, the PNG plots and, last, ``run.json`` -- in a hidden sibling folder
 and swaps it in only when everything was written, so a failure never leaves a half-written
 folder and never destroys the previous results. The single writers are exported as well;
-each writes its one file atomically.
+each writes its one file atomically. With ``wait_visuals=False`` the figures, animation and
+report page are drawn after the swap by a detached process (crashlab.export.visuals).
 """
 
 from __future__ import annotations
