@@ -89,9 +89,7 @@ def test_a_failure_is_recorded_in_the_folder(
     assert (out / "results.xlsx").is_file()  # the numbers are not touched by the failure
 
 
-def test_a_later_run_waits_for_the_drawing(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
+def test_a_later_run_waits_for_the_drawing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     _slow_plots(monkeypatch, 1.5)
     out = tmp_path / "results"
     first = write_results(make_result(), out, wait_visuals=False)
