@@ -160,7 +160,13 @@ def write_results(
     # says which could not.
     strict = result.complete
     result.export_problems = []
-    detached = plots_enabled and not wait_visuals and strict and visuals.can_detach()
+    detached = (
+        plots_enabled
+        and not wait_visuals
+        and strict
+        and visuals.can_detach()
+        and os.environ.get("CRASHLAB_SERIAL_EXPORT", "") in ("", "0")  # "draw in-process"
+    )
 
     def attempt(label: str, write: Callable[[], Any]) -> Any:
         if strict:
