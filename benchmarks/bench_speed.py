@@ -8,8 +8,10 @@ the same load. Every line carries the 1-minute load average when it was measured
     python benchmarks/bench_speed.py [--repeat 5] [--skip-validate]
 
 Sections: (1) peer solve and crashlab's ``crashlab run`` / solve / phases, as ratios to the
-peer's solve; (2) ``crashlab validate`` on rear_33kmh per test, at the old 0.1 ms step and at
-the scenario's own step, with the ISO/TS 18571 rating and WAPE of both (the "measured" test is
+peer's solve, and ``crashlab run --no-wait-visuals`` with the CPU of its detached drawing;
+(2) ``crashlab validate`` on rear_33kmh per test, at the old 0.1 ms step, at validate's default
+(the scenario's step, halved for an active headrest) and, active, at the scenario's 2 ms, with
+the ISO/TS 18571 rating and WAPE of each (the "measured" test is
 synthetic: a 0.1 ms run with a stiffer neck and seat back, written in lab units). Writes only
 into a temporary folder.
 """
@@ -57,23 +59,35 @@ def plain(newton: str = "modified") -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def crashlab_run(out: Path, source: Path | None = None) -> tuple[float, dict]:
+def crashlab_run(
+    out: Path, source: Path | None = None, detached: bool = False
+) -> tuple[float, dict]:
     """Wall time [s] of ``crashlab run`` as a subprocess, and its run.json; ``source``: a
-    folder holding another ``crashlab`` package to run instead (the code before a change)."""
+    folder holding another ``crashlab`` package to run instead (the code before a change).
+
+    ``detached``: ``--no-wait-visuals`` (what a run from a terminal does): the time is the
+    command's; then the benchmark waits for the visuals (so the next figure is not disturbed)
+    and takes their CPU time from run.json."""
     env = dict(os.environ)
     if source is not None:
         env["PYTHONPATH"] = str(source)
     start, cpu = time.perf_counter(), children_cpu()
     subprocess.run(
-        [sys.executable, "-m", "crashlab", "run", str(SCENARIO), "--out", str(out)],
+        [sys.executable, "-m", "crashlab", "run", str(SCENARIO), "--out", str(out)]
+        + (["--no-wait-visuals"] if detached else []),
         capture_output=True,
         check=True,
         env=env,
         cwd=out.parent,  # not the repository: its crashlab would shadow ``source``
     )
     wall = time.perf_counter() - start
-    info = json.loads((out / "rear_33kmh" / "run.json").read_text())
-    info["cpu"] = children_cpu() - cpu  # the run and its plot worker [s]
+    used = children_cpu() - cpu  # the run and its plot worker [s] (not a detached drawing)
+    folder = out / "rear_33kmh"
+    deadline = time.monotonic() + 120.0
+    while (folder / "visuals.pending").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    info = json.loads((folder / "run.json").read_text())
+    info["cpu"] = used
     return wall, info
 
 
@@ -141,6 +155,9 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
     for key in (
         "run wall",
         "run cpu",
+        "detached wall",
+        "detached cpu",
+        "visuals cpu",
         "solve cpu",
         "solve",
         "settle",
@@ -165,6 +182,10 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
         wall, info = crashlab_run(tmp / f"run{k}")
         rows["run wall"].append(wall)
         rows["run cpu"].append(info["cpu"])
+        wall_d, info_d = crashlab_run(tmp / f"detached{k}", detached=True)
+        rows["detached wall"].append(wall_d)
+        rows["detached cpu"].append(info_d["cpu"])
+        rows["visuals cpu"].append(info_d["visuals"]["cpu_seconds"])
         rows["solve cpu"].append(crashlab_solve_cpu(None, tmp)["cpu"])
         for key in ("solve", "settle", "load", "build", "signals", "export"):
             rows[key].append(info["wall_times"][key])
@@ -189,8 +210,9 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
             )
         loads.append(os.getloadavg()[0])
         print(
-            f"  repeat {k + 1}: peer solve {p['solve']:.3f} s, crashlab run {wall:.3f} s, "
-            f"solve {info['wall_times']['solve']:.3f} s  ({load()})",
+            f"  repeat {k + 1}: peer solve {p['solve']:.3f} s, crashlab run {wall:.3f} s "
+            f"(--no-wait-visuals {wall_d:.3f} s), solve {info['wall_times']['solve']:.3f} s "
+            f"({load()})",
             flush=True,
         )
     crash_peak = _summary_peak(tmp / "run0" / "rear_33kmh")
@@ -205,6 +227,8 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
         ("peer cpu", "CPU peer: plain Exudyn solve"),
         ("solve cpu", "CPU crashlab settle + solve"),
         ("run cpu", "CPU crashlab run (whole)"),
+        ("detached cpu", "CPU run --no-wait-visuals"),
+        ("visuals cpu", "CPU its detached visuals"),
         ("import cpu", "CPU import crashlab.pipeline"),
     ):
         line = f"{label:34s} {med(rows[key]):9.3f} {med(rows[key]) / peer_cpu:13.2f}"
@@ -215,6 +239,7 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
     for key, label in (
         ("peer solve", "peer: plain Exudyn solve"),
         ("run wall", "crashlab run (whole, subprocess)"),
+        ("detached wall", "crashlab run --no-wait-visuals"),
         ("solve", "crashlab solve (SolveDynamic)"),
         ("settle", "crashlab settle"),
         ("import", "import crashlab.pipeline"),
@@ -302,9 +327,12 @@ def section_validate(tmp: Path, repeat: int) -> None:
         )
         data = write_test(tmp / f"test_rear_33kmh_{mode}", crashlab.simulate(sc), overrides)
         reference: dict[str, tuple[float, float]] = {}
-        for label, step in (("0.1 ms (before)", 1e-4), ("scenario's own", None)):
+        steps = [("0.1 ms (reference)", 1e-4), ("default", None)]
+        if mode == "active":  # the default halves an active run's step: the step it had
+            steps.append(("scenario's 2 ms", 2e-3))
+        for label, step in steps:
             times, cpus, report = [], [], None
-            for _ in range(repeat if step is None else 1):
+            for _ in range(1 if step == 1e-4 else repeat):
                 start, cpu = time.perf_counter(), time.process_time()
                 report = validate(None, data, solver_step=step, write=False)
                 times.append(time.perf_counter() - start)
