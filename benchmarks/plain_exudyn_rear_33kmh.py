@@ -207,8 +207,8 @@ SPRINGS = [
         ("vehicle_1", 5, [-50.21508766332, 0.719210011156]),
         ("occupant", 8, [0.02, 0.05]),
         50.095,
-        8000.0,
-        100.0,
+        29194.0,  # scenarios/base.yaml: calibrated (issue 11); Table 7 gives 8000 N/m
+        131.27,  # calibrated; Table 7 gives 100 N s/m
         0.005,
         None,
     ),
