@@ -15,7 +15,7 @@ import exudyn as exu
 import numpy as np
 
 from crashlab.errors import SolverError
-from crashlab.model.assembly import SETTLING
+from crashlab.model.assembly import AT_REST, SETTLING
 from crashlab.model.build import SETTLE_HOLD_STIFFNESS, CrashModel
 from crashlab.model.geometry import rotate
 
@@ -116,30 +116,34 @@ def settle(model: CrashModel, method: str = "static") -> dict[str, np.ndarray]:
     _set_hold(model, SETTLE_HOLD_STIFFNESS)
     settings = exu.SimulationSettings()
     quiet_settings(settings)
-    if method == "static":
-        settings.staticSolver.numberOfLoadSteps = 10
-        settings.staticSolver.newton.relativeTolerance = 1e-8
-        settings.staticSolver.newton.absoluteTolerance = 1e-6
-        settings.staticSolver.newton.maxIterations = 50
-        settings.staticSolver.adaptiveStep = True
-        # contacts touching at zero gap have zero stiffness (smoothstep): a small
-        # mass-proportional term keeps the first Newton step's Jacobian regular
-        settings.staticSolver.stabilizerODE2term = 1.0
-        mbs.variables[SETTLING] = True  # contact patches as unbounded planes while settling
-        try:
-            ok = mbs.SolveStatic(settings)
-        except Exception:  # Exudyn raises its own SolverError after printing
-            ok = False
-        finally:
-            mbs.variables[SETTLING] = False
-    else:  # dynamic: let it come to rest with the impact solver's integrator
-        settings.timeIntegration.endTime = 1.0
-        settings.timeIntegration.numberOfSteps = 500
-        settings.timeIntegration.generalizedAlpha.spectralRadius = 0.5
-        try:
-            ok = mbs.SolveDynamic(settings, solverType=exu.DynamicSolverType.GeneralizedAlpha)
-        except Exception:  # Exudyn's own solver errors: reported below as ours
-            ok = False
+    mbs.variables[AT_REST] = True  # prescribed motions hold their t = 0 state (either method)
+    try:
+        if method == "static":
+            settings.staticSolver.numberOfLoadSteps = 10
+            settings.staticSolver.newton.relativeTolerance = 1e-8
+            settings.staticSolver.newton.absoluteTolerance = 1e-6
+            settings.staticSolver.newton.maxIterations = 50
+            settings.staticSolver.adaptiveStep = True
+            # contacts touching at zero gap have zero stiffness (smoothstep): a small
+            # mass-proportional term keeps the first Newton step's Jacobian regular
+            settings.staticSolver.stabilizerODE2term = 1.0
+            mbs.variables[SETTLING] = True  # contact patches as unbounded planes while settling
+            try:
+                ok = mbs.SolveStatic(settings)
+            except Exception:  # Exudyn raises its own SolverError after printing
+                ok = False
+            finally:
+                mbs.variables[SETTLING] = False
+        else:  # dynamic: let it come to rest with the impact solver's integrator
+            settings.timeIntegration.endTime = 1.0
+            settings.timeIntegration.numberOfSteps = 500
+            settings.timeIntegration.generalizedAlpha.spectralRadius = 0.5
+            try:
+                ok = mbs.SolveDynamic(settings, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+            except Exception:  # Exudyn's own solver errors: reported below as ours
+                ok = False
+    finally:
+        mbs.variables[AT_REST] = False
     _set_hold(model, 0.0)
     if not ok:
         raise SolverError(f"settling the occupant ({method}) did not converge")
@@ -186,6 +190,14 @@ def check_settled(model: CrashModel, settled: dict[str, np.ndarray], method: str
         occupant[index["pelvis_x"]] - vehicle[vehicle_index["vehicle_1_x"]],
         occupant[index["pelvis_z"]] - vehicle[vehicle_index["vehicle_1_z"]],
     )
+    # vehicle 1 is held at its start while settling (penalty spring, or the sled's pulse at
+    # t = 0): away from it the occupant was carried along with it, seated or not
+    carried = abs(vehicle[vehicle_index["vehicle_1_x"]])
+    if not carried <= SETTLE_MAX_SHIFT:
+        raise SolverError(
+            f"{what}: vehicle 1 moved {carried:.3g} m while the occupant settled (it is held at "
+            f"its start; limit {SETTLE_MAX_SHIFT} m)"
+        )
     if not shift <= SETTLE_MAX_SHIFT:
         raise SolverError(
             f"{what}: pelvis {shift:.3g} m from its seated place relative to vehicle 1 "

@@ -52,6 +52,9 @@ SETTLE_HOLD_STIFFNESS = 1.0e8
 # mbs.variables key that is True during the static settle (crashlab.solve.settle): bounded
 # contacts then act as unbounded planes
 SETTLING = "crashlab_settling"
+# mbs.variables key that is True during either settle, static or dynamic: time then runs over
+# the settle's own 0-1 s, and prescribed motions (the sled's pulse) hold their t = 0 state
+AT_REST = "crashlab_at_rest"
 
 Payload = tuple[float, np.ndarray, float]  # mass [kg], COM in the link frame [m], I_zz [kg m^2]
 

@@ -163,6 +163,18 @@ def test_sled_settles_at_rest_on_its_seat(name):
     assert max(turns) == pytest.approx(np.radians(4.08), abs=np.radians(0.5))
 
 
+def test_the_dynamic_settle_holds_the_sled_too():
+    """settle.method=dynamic runs 1 s of time, over which the sled followed its pulse (5.98 m
+    at high 24 km/h, the occupant carried along and the check passing, measured before the
+    fix): it holds the sled at its t = 0 place as the static settle does."""
+    model, settled = _settled("sled_euroncap_high_24kmh", "settle.method=dynamic")
+    v, index = settled["vehicle_1"], model.trees["vehicle_1"].index
+    assert abs(v[index["vehicle_1_x"]]) < 1e-9
+    o, oi = settled["occupant"], model.trees["occupant"].index
+    # a dynamic rest, not the static solve's exact one: within 1 cm of its 26.5 mm sag
+    assert np.hypot(o[oi["pelvis_x"]], o[oi["pelvis_z"]]) == pytest.approx(0.0265, abs=1e-2)
+
+
 def test_a_state_off_the_seat_is_refused():
     """check_settled raises SolverError for what the old sled settle gave (pelvis metres away,
     a body folded over) and for a pelvis pressed into the cushion (loads its weight cannot
@@ -178,6 +190,12 @@ def test_a_state_off_the_seat_is_refused():
         bad["occupant"][index[name]] += change
         with pytest.raises(SolverError, match=message):
             check_settled(model, bad, "static")
+    # the car dragged 6 m with the occupant seated in it: seated, yet not where it starts
+    bad = {k: v.copy() for k, v in settled.items()}
+    bad["vehicle_1"][model.trees["vehicle_1"].index["vehicle_1_x"]] += 6.0
+    bad["occupant"][index["pelvis_x"]] += 6.0
+    with pytest.raises(SolverError, match="vehicle 1 moved 6"):
+        check_settled(model, bad, "static")
     # 6 cm down into the cushion (inside the 20 cm shift limit): the cushion then pushes with
     # several times the weight, which a resting occupant cannot have
     q = np.array(model.mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current))

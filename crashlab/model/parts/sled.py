@@ -13,7 +13,7 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 
 from crashlab.errors import ModelError
-from crashlab.model.assembly import SETTLING, Assembly
+from crashlab.model.assembly import AT_REST, Assembly
 from crashlab.model.params import scenario_field
 from crashlab.model.pulse import Pulse, half_sine, read_pulse_csv, tabulated, trapezoid, triangle
 
@@ -54,11 +54,11 @@ def add(asm: Assembly, params: Params) -> None:
     # settle, and the occupant with it through its contacts (seen: head 16 m ahead of the
     # seat with the active headrest's guide; the sled started at t = 0 six metres off).
     def prescribed_x(mbs, t, item, offset):
-        return float(pulse.displacement(0.0 if mbs.variables.get(SETTLING, False) else t))
+        return float(pulse.displacement(0.0 if mbs.variables.get(AT_REST, False) else t))
 
     # the index-2 trapezoidal rule enforces the constraint on velocity level
     def prescribed_v(mbs, t, item, offset):
-        return float(pulse.velocity(0.0 if mbs.variables.get(SETTLING, False) else t))
+        return float(pulse.velocity(0.0 if mbs.variables.get(AT_REST, False) else t))
 
     drive = -1
     for link in ("vehicle_1_x", "vehicle_1_z", "vehicle_1_body"):
