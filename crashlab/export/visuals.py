@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import json
 import os
-import resource
 import signal
 import sys
 import time
@@ -106,6 +105,19 @@ def detach(
     return int(text)
 
 
+DRAW_TIMEOUT = 300.0  # s: as PlotWorker.TIMEOUT (PNGs ~0.6 s, an animation ~3 s here)
+RECORD_GRACE = 30  # s to record a timed-out drawing as failed before the process is killed
+
+
+def _timed_out(signum, frame) -> None:  # pragma: no cover - runs in the detached process
+    """The drawing took DRAW_TIMEOUT: fail it (recorded in the folder by draw_in_process);
+    should recording hang too, the default SIGALRM action ends the process RECORD_GRACE
+    later (its marker then reads as abandoned)."""
+    signal.signal(signal.SIGALRM, signal.SIG_DFL)
+    signal.alarm(RECORD_GRACE)
+    raise TimeoutError(f"drawing the visuals took more than {DRAW_TIMEOUT:g} s")
+
+
 def _draw_and_finish(
     result: RunResult, dir_fd: int, lock_fd: int, draw: Callable[[RunResult, Path], list[Path]]
 ) -> None:  # pragma: no cover - runs in the detached process
@@ -116,6 +128,11 @@ def _draw_and_finish(
     try:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGHUP, signal.SIG_IGN)
+        # bounded like the waited-for plot worker: a drawing stuck (e.g. on a lock a thread of
+        # the caller held at the fork) would hold the folder's lock, and every later run into
+        # it would wait for nothing
+        signal.signal(signal.SIGALRM, _timed_out)
+        signal.alarm(int(DRAW_TIMEOUT))
         # The command's stdout/stderr may be a pipe its caller reads to the end: holding it
         # open would make the caller wait for the drawing after all.
         null = os.open(os.devnull, os.O_RDWR)
@@ -133,6 +150,8 @@ def _draw_and_finish(
 
 
 def _cpu() -> float:
+    import resource  # POSIX only, like the detached drawing (Windows draws before the return)
+
     usage = (resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN))
     return sum(u.ru_utime + u.ru_stime for u in usage)
 

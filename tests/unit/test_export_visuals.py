@@ -89,6 +89,25 @@ def test_a_failure_is_recorded_in_the_folder(
     assert (out / "results.xlsx").is_file()  # the numbers are not touched by the failure
 
 
+def test_a_stuck_drawing_is_stopped_and_recorded(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from crashlab.export import visuals
+
+    monkeypatch.setattr(visuals, "DRAW_TIMEOUT", 1.0)  # the fork copies the patched value
+    _slow_plots(monkeypatch, 30.0)  # stuck, as far as a 1 s limit can tell
+    out = tmp_path / "results"
+    started = time.monotonic()
+    files = write_results(make_result(), out, wait_visuals=False)
+    with pytest.raises(ExportError, match="TimeoutError"):
+        files.wait_visuals(WAIT)
+    # stopped at its limit, not after the 30 s sleep; 10 s leaves room for a loaded machine
+    assert time.monotonic() - started < 10.0
+    assert visuals_status(out) == "failed"
+    assert "took more than 1 s" in (out / VISUALS_ERROR).read_text()
+    assert not (out / VISUALS_PENDING).exists()
+
+
 def test_a_later_run_waits_for_the_drawing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     _slow_plots(monkeypatch, 1.5)
     out = tmp_path / "results"
