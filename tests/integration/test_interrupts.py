@@ -23,16 +23,17 @@ from crashlab.errors import ExportError
 ROOT = Path(__file__).resolve().parents[2]
 REAR_33 = ROOT / "scenarios" / "rear_33kmh.yaml"
 FAST = ["collision.duration=0.1 s", "output.kinematics_times=[0.0]", "output.plots=false"]
-# the dynamic settling takes about 0.3-0.6 s (500 steps; measured at load 5 after issue 13's
-# force elements, 1.4 s before): time to press Ctrl-C inside it, after its few milliseconds of
-# set-up
+# the dynamic settling takes 0.29-0.39 s at load 3.6 on 2 cores (500 steps, after issue 13's
+# force elements; 1.4 s before), so perhaps 0.15 s on an idle machine; its set-up before
+# Exudyn's solve (settings, two parameters) takes well under 5 ms: Ctrl-C comes at 30 ms,
+# 6x the set-up and a fifth of the quickest settle
 SLOW_SETTLE = [*FAST, "settle.method=dynamic"]
-CTRL_C_AFTER = 0.1  # s into the settling
+CTRL_C_AFTER = 0.03  # s into the settling
 
 
 @pytest.fixture
 def ctrl_c_in_settling(monkeypatch: pytest.MonkeyPatch):
-    """Press Ctrl-C (SIGINT to this process) 0.3 s into the n-th settling; records what the
+    """Press Ctrl-C (SIGINT to this process) CTRL_C_AFTER into the n-th settling; records what the
     settling itself made of it."""
     seen: list[str] = []
     state = {"calls": 0, "at": 1}
