@@ -175,7 +175,9 @@ contacts:
     # 33: 15.9 kN/m, 250 N*s/m, objectives 0.72 / 0.71): there b d' jumps to about 1 kN within
     # the 5 mm smoothing at touch-down (about 90% of the contact peak is damping) and the head
     # peak sits on that jump. Here the force peaks about 15 ms after touch-down, on the pad's
-    # compression; penetration 21-44 mm at 20-40 km/h (README).
+    # compression; penetration 21-44 mm at 20-40 km/h (README). The objective values in the
+    # sources are that calibration's, measured before the force elements and the touch-down
+    # event step (issue 13), which moved the rear 33 km/h head peak from 225.4 to 223.1 m/s^2.
     stiffness: {value: 29.194 kN/m, source: "calibrated: crashlab calibrate calibrations/rear_headrest_contact.yaml, objective section5_passive = 0.8893 (weighted RMS deviation in tolerance half-widths of s5_20_passive_peak, s5_31_passive_peak, s5_40_passive_peak); crash_test_33kmh = 0.5845 (weighted RMS deviation in tolerance half-widths of rear_head_peak x2, rear_head_peak_time)"}
     damping: {value: 131.27 N*s/m, source: "calibrated: crashlab calibrate calibrations/rear_headrest_contact.yaml, objective section5_passive = 0.8893 (weighted RMS deviation in tolerance half-widths of s5_20_passive_peak, s5_31_passive_peak, s5_40_passive_peak); crash_test_33kmh = 0.5845 (weighted RMS deviation in tolerance half-widths of rear_head_peak x2, rear_head_peak_time)"}
     law: eq14                     # eq14 (the k and b above) | foam (the curve below)
