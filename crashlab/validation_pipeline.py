@@ -38,15 +38,17 @@ from crashlab.validation.errors import ValidationError
 # are events inside a step): at the scenario's own step its head curve is converged for the
 # head peak (within 1%), but a curve metric over the whole pulse is not quite. Measured on
 # rear_33kmh against a synthetic 10 kHz test (benchmarks/bench_speed.py, section 2), against the
-# 0.1 ms run: at 2 ms ISO/TS 18571 +0.0043, head WAPE +0.18 points (limits 0.005 and 0.2); at
-# 1 ms +0.0021 and +0.065, for 2.8 s instead of 2.3 s CPU. Passive runs stay at their step
-# (+0.0019 and +0.03 at 2 ms).
-ACTIVE_STEP_DIVISOR = 2
+# 0.1 ms run, with the calibrated head-headrest contact and the force elements (issue 11, 13):
+# at 2 ms ISO/TS 18571 +0.0014, head WAPE +0.54 points (limits 0.005 and 0.2); at 1 ms -0.0008
+# and +0.29; at 0.5 ms -0.0005 and +0.13, for 3.2 s CPU (the 0.1 ms run: 8.5 s). Passive runs
+# stay at their step (+0.0001 and -0.10 at 2 ms).
+ACTIVE_STEP_DIVISOR = 4
 
 
 def active_step_override(scenario: object, applied: Iterable[str]) -> str | None:
-    """``solver.step=<half the scenario's>`` for a validation run of an active headrest, or
-    None (passive, a T1-driven run, or a step the test or the user set)."""
+    """``solver.step=<the scenario's / ACTIVE_STEP_DIVISOR>`` for a validation run of an
+    active headrest, or None (a passive headrest, as in the T1-driven runs by default, or a
+    step the test or the user set)."""
     from crashlab.export.tables import scenario_value
 
     if any(text.partition("=")[0].strip() == "solver.step" for text in applied):
@@ -74,7 +76,7 @@ def validate(
     """Load the test in ``data``, simulate ``scenario`` (default: the one the test names) and
     compare; write the report folder to ``out`` (default ``results/validation/<test>``).
 
-    The run gets ``solver.step`` = ``solver_step`` [s] (None keeps the scenario's, halved for
+    The run gets ``solver.step`` = ``solver_step`` [s] (None keeps the scenario's, divided by 4 for
     an active headrest: :data:`ACTIVE_STEP_DIVISOR`) and
     ``output.sample_rate`` = ``sample_rate`` [Hz] (default 10 kHz), then the test's own
     overrides, then ``overrides``. Raises MeasuredDataError (bad test data), ScenarioError,

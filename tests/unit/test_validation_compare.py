@@ -233,7 +233,7 @@ def test_criterion_default_and_nan():
     assert Criterion.parse("iso>=0.8").passes(0.8)
 
 
-def test_an_active_headrest_is_validated_at_half_its_step() -> None:
+def test_an_active_headrest_is_validated_at_a_quarter_of_its_step() -> None:
     # why: crashlab.validation_pipeline.ACTIVE_STEP_DIVISOR (curve metrics of active runs)
     import crashlab
     from crashlab.validation_pipeline import active_step_override
@@ -241,7 +241,7 @@ def test_an_active_headrest_is_validated_at_half_its_step() -> None:
     scenarios = Path(__file__).resolve().parents[2] / "scenarios"
     active = crashlab.load_scenario(scenarios / "rear_33kmh.yaml", ["headrest.mode=active"])
     assert active["solver.step"] == pytest.approx(2e-3)
-    assert active_step_override(active, ["output.sample_rate=10000 Hz"]) == "solver.step=1 ms"
+    assert active_step_override(active, ["output.sample_rate=10000 Hz"]) == "solver.step=0.5 ms"
     # a step the user or the test chose is kept; a passive run keeps the scenario's step
     assert active_step_override(active, ["solver.step = 0.25 ms"]) is None
     assert active_step_override(crashlab.load_scenario(scenarios / "rear_33kmh.yaml"), []) is None
