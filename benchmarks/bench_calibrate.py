@@ -26,30 +26,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import yaml
-
-ROOT = Path(__file__).resolve().parent.parent
-
-
-def _source(argv: list[str]) -> Path | None:
-    """``--source DIR``: a folder holding another crashlab package (the code before a change,
-    e.g. from ``git archive <commit> crashlab``), imported here and by the Dask workers."""
-    if "--source" in argv:
-        return Path(argv[argv.index("--source") + 1]).resolve()
-    return None
-
-
-SOURCE = _source(sys.argv)
-sys.path.insert(0, str(SOURCE or ROOT))
-if SOURCE is not None:  # the workers are fresh interpreters: they need it too
-    os.environ["PYTHONPATH"] = os.pathsep.join(
-        [str(SOURCE), *filter(None, [os.environ.get("PYTHONPATH")])]
-    )
+from _source import ROOT  # importing it sets the import path (before crashlab)
 
 from crashlab.study.calibrate import load_calibration, run_calibration  # noqa: E402
 from crashlab.study.runner import run_one  # noqa: E402

@@ -142,6 +142,12 @@ def visuals_being_drawn(folder: Path) -> bool:
         fd = os.open(folder / VISUALS_PENDING, os.O_RDONLY | os.O_NOFOLLOW)
     except OSError:
         return False
+    return lock_held_elsewhere(fd)
+
+
+def lock_held_elsewhere(fd: int) -> bool:
+    """Whether another process holds an exclusive flock on the open file ``fd`` (which this
+    closes): the drawing process holds its marker's lock until it ends, however it ends."""
     try:
         fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
     except OSError:

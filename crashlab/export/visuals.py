@@ -38,7 +38,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from crashlab.errors import ExportError
-from crashlab.export.atomic import VISUALS_PENDING, atomic_write_text, fcntl
+from crashlab.export.atomic import VISUALS_PENDING, atomic_write_text, fcntl, lock_held_elsewhere
 
 if TYPE_CHECKING:  # pragma: no cover
     from crashlab.result import RunResult
@@ -239,13 +239,8 @@ def _status(folder: Path, dir_fd: int | None) -> str:
         fd = opener(VISUALS_PENDING, os.O_RDONLY)
     except FileNotFoundError:
         fd = None
-    if fd is not None:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
-        except OSError:
-            return PENDING
-        finally:
-            os.close(fd)
+    if fd is not None and lock_held_elsewhere(fd):
+        return PENDING
     try:
         with os.fdopen(opener(RUN_FILE, os.O_RDONLY), encoding="utf-8") as file:
             info = json.load(file)
