@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from crashlab.model.build import build_model
-from crashlab.model.forces import _position, _spring, _velocity
+from crashlab.model.forces import _position, _road, _spring, _velocity
 from crashlab.scenario import load_scenario
 
 SCENARIO = "scenarios/rear_33kmh.yaml"
@@ -93,3 +93,40 @@ def test_generalized_forces_are_the_transposed_jacobian(model):
         np.testing.assert_allclose(out, expected, rtol=0, atol=1e-6 * scale, err_msg=e.name)
         checked += 1
     assert checked >= 5  # the random state presses most contacts in
+
+
+def test_road_generalized_forces_are_the_transposed_jacobian(model):
+    """A wheel gets -f of its road connector's force f: Q = J_wheel^T (-f), J by central
+    differences of the wheel centre's position (the review found only the golden run covered
+    this)."""
+    forces = model.forces
+    wheels, braked = set(), False
+    for seed in range(20):  # random states: some press each wheel into the road
+        q, q_t = _random_state(model, seed=seed)
+        q, q_t = 0.05 * q, 0.2 * q_t  # near the design state, where the wheels touch the road
+        frames = forces._frames(q, q_t)
+        # the road pushes up; at 0.5 s the striker brakes (base.yaml: from 0.25 s), which
+        # gives its wheels a horizontal force too
+        for r, t in ((r, t) for r in forces.roads for t in (0.0, 0.5)):
+            out = [0.0] * forces.size
+            _road(r, t, frames, forces._specs, out)
+            x, y, rx, ry = _position(frames, r.wheel)
+            fx, fy = r.force(t, x, y, *_velocity(frames, r.wheel, rx, ry))
+            braked |= fx != 0.0
+            if fx == 0.0 and fy == 0.0:
+                continue
+            expected = np.zeros(forces.size)
+            h = 1e-6
+            for j in range(forces.size):
+                dq = np.zeros(forces.size)
+                dq[j] = h
+                plus, minus = forces._frames(q + dq, q_t), forces._frames(q - dq, q_t)
+                dp = np.subtract(_position(plus, r.wheel)[:2], _position(minus, r.wheel)[:2])
+                expected[j] = -(fx * dp[0] + fy * dp[1]) / (2 * h)
+            # as for the springs: central differences of smooth trigonometry, 1e-6 of the
+            # largest term is far above their error and far below a wrong sign or lever
+            scale = np.max(np.abs(expected))
+            np.testing.assert_allclose(out, expected, rtol=0, atol=1e-6 * scale, err_msg=r.name)
+            wheels.add(r.name)
+    assert len(wheels) == len(forces.roads) == 4  # every wheel checked at least once
+    assert braked  # and a horizontal force among them
