@@ -458,6 +458,29 @@ def solve(model: CrashModel) -> RawSolution:
     if stepper.enabled:
         mbs.SetPostNewtonUserFunction(post_newton)
         mbs.SetPostStepUserFunction(post_step)
+    ok, failure, wall["solve"] = run_dynamic(mbs, settings, solver_type)
+
+    data = {name: np.array(mbs.GetSensorStoredData(s)) for name, s in model.sensors.items()}
+    # the contacts', belts' and road's forces and lengths, from the stored coordinates
+    data.update(model.forces.record(data))
+    history = np.array(controller.history) if controller.history else np.zeros((0, 4))
+    stats = solver_stats(mbs, sc["solver.method"])
+    if stepper.enabled:
+        stats["event_fine_steps"] = stepper.fine_steps
+        stats["event_repeated_steps"] = stepper.repeated_steps
+        stats["event_fine_step"] = stepper.fine
+        stats["event_touch_steps"] = stepper.touch_steps
+    failure, stats["end_time_reached"] = end_of_run(
+        data, "vehicle_1_q", ok, failure, settings.timeIntegration.endTime, sc["solver.step"]
+    )
+    return RawSolution(data, history, settled, stats, wall, failure is None, failure)
+
+
+def run_dynamic(
+    mbs: exu.MainSystem, settings: exu.SimulationSettings, solver_type: exu.DynamicSolverType
+) -> tuple[bool, str | None, float]:
+    """Exudyn's dynamic solve: (converged, failure text or None, wall time [s]); a Ctrl-C
+    that Exudyn reported as a solver error is raised as KeyboardInterrupt again."""
     t1 = wallclock.perf_counter()
     failure = None
     try:
@@ -467,32 +490,33 @@ def solve(model: CrashModel) -> RawSolution:
             # Ctrl-C lands in a user function; Exudyn reports it as a solver error
             raise KeyboardInterrupt from None
         ok, failure = False, f"solver stopped: {error}"
-    wall["solve"] = wallclock.perf_counter() - t1
+    return ok, failure, wallclock.perf_counter() - t1
 
-    data = {name: np.array(mbs.GetSensorStoredData(s)) for name, s in model.sensors.items()}
-    # the contacts', belts' and road's forces and lengths, from the stored coordinates
-    data.update(model.forces.record(data))
-    history = np.array(controller.history) if controller.history else np.zeros((0, 4))
-    stats = _solver_stats(mbs, sc["solver.method"])
-    if stepper.enabled:
-        stats["event_fine_steps"] = stepper.fine_steps
-        stats["event_repeated_steps"] = stepper.repeated_steps
-        stats["event_fine_step"] = stepper.fine
-        stats["event_touch_steps"] = stepper.touch_steps
-    end_time = settings.timeIntegration.endTime
-    reached = float(data["vehicle_1_q"][-1, 0]) if len(data["vehicle_1_q"]) else 0.0
+
+def end_of_run(
+    data: dict[str, np.ndarray],
+    clock: str,
+    ok: bool,
+    failure: str | None,
+    end_time: float,
+    step: float,
+) -> tuple[str | None, float]:
+    """(failure text or None, time reached [s]) of a solve whose stored sensor data are
+    ``data``; ``clock``: the sensor whose first column is the time. A run fails when the
+    solver said so, when any value is not finite, or when it stopped more than 1.5 steps
+    before ``end_time`` [s]."""
+    reached = float(data[clock][-1, 0]) if len(data[clock]) else 0.0
     finite = all(np.all(np.isfinite(v)) for v in data.values() if v.size)
     if not ok and failure is None:
         failure = f"solver stopped at t = {reached:.4f} s"
     if not finite:
         failure = f"solution blew up (non-finite values) before t = {end_time:g} s"
-    if failure is None and reached < end_time - 1.5 * sc["solver.step"]:
+    if failure is None and reached < end_time - 1.5 * step:
         failure = f"solver stopped at t = {reached:.4f} s of {end_time:g} s"
-    stats["end_time_reached"] = reached
-    return RawSolution(data, history, settled, stats, wall, failure is None, failure)
+    return failure, reached
 
 
-def _solver_stats(mbs: exu.MainSystem, method: str) -> dict[str, float | int | str]:
+def solver_stats(mbs: exu.MainSystem, method: str) -> dict[str, float | int | str]:
     solver = mbs.sys.get("dynamicSolver")
     stats: dict[str, float | int | str] = {"method": method}
     if solver is None:

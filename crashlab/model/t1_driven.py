@@ -143,33 +143,15 @@ def solve_t1_model(model: T1Model) -> dict:
     wall["settle"] = wallclock.perf_counter() - t0
     model.drive.hold[0] = False
 
-    from crashlab.solve import impact_settings  # the crash runs' settings (solver.*)
+    from crashlab.solve import end_of_run, impact_settings, run_dynamic, solver_stats
 
-    settings, solver_type = impact_settings(sc)
-    t1 = wallclock.perf_counter()
-    failure = None
-    try:
-        ok = mbs.SolveDynamic(settings, solverType=solver_type)
-    except Exception as error:  # Exudyn raises plain RuntimeError/ValueError on divergence
-        if "KeyboardInterrupt" in str(error):
-            raise KeyboardInterrupt from None
-        ok, failure = False, f"solver stopped: {error}"
-    wall["solve"] = wallclock.perf_counter() - t1
+    settings, solver_type = impact_settings(sc)  # the crash runs' settings (solver.*)
+    ok, failure, wall["solve"] = run_dynamic(mbs, settings, solver_type)
     data = {name: np.array(mbs.GetSensorStoredData(s)) for name, s in model.sensors.items()}
-    end = settings.timeIntegration.endTime
-    reached = float(data["occupant_q"][-1, 0]) if len(data["occupant_q"]) else 0.0
-    if not ok and failure is None:
-        failure = f"solver stopped at t = {reached:.4f} s"
-    if not all(np.all(np.isfinite(v)) for v in data.values() if v.size):
-        failure = f"solution blew up (non-finite values) before t = {end:g} s"
-    if failure is None and reached < end - 1.5 * sc["solver.step"]:
-        failure = f"solver stopped at t = {reached:.4f} s of {end:g} s"
-    solver = mbs.sys.get("dynamicSolver")
-    stats = {"method": sc["solver.method"], "end_time_reached": reached}
-    if solver is not None:
-        for key in ("currentStepIndex", "newtonStepsCount", "newtonJacobiCount"):
-            if hasattr(solver.it, key):
-                stats[key] = int(getattr(solver.it, key))
+    stats = solver_stats(mbs, sc["solver.method"])
+    failure, stats["end_time_reached"] = end_of_run(
+        data, "occupant_q", ok, failure, settings.timeIntegration.endTime, sc["solver.step"]
+    )
     return {"data": data, "settled": q, "wall": wall, "failure": failure, "stats": stats}
 
 
