@@ -900,6 +900,7 @@ def calibrate(
     scheduler: SchedulerOption = None,
     workers: WorkersOption = None,
     resume: ResumeOption = False,
+    overwrite: OverwriteOption = False,
     retry_failed: RetryOption = False,
     plots: PlotsOption = True,
     quiet: QuietOption = False,
@@ -907,7 +908,7 @@ def calibrate(
     """Identify scenario parameters against paper targets or measured curves (Optuna on Dask):
     calibration.xlsx, convergence and Pareto plots, the calibrated scenario YAML."""
     options = (scheduler, workers, resume, retry_failed, plots, quiet)
-    _study_command(ctx, "calibrate", calibration_file, out, *options)
+    _study_command(ctx, "calibrate", calibration_file, out, *options, overwrite=overwrite)
 
 
 def cli() -> None:

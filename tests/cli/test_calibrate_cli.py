@@ -53,6 +53,12 @@ def test_calibrate_on_dask_writes_its_outputs(invoke, tmp_path):
     refused = invoke("calibrate", path, "--scheduler", "serial", "--out", out)
     assert refused.exit_code == 2 and "--resume" in refused.stderr
     assert (folder / "study.sqlite").read_bytes() == before
+    # --overwrite, which the refusal offers, starts over and moves the old store aside
+    fresh = invoke("calibrate", path, "--scheduler", "serial", "--out", out, "--overwrite")
+    assert fresh.exit_code == 0, fresh.output
+    assert "4 runs computed" in fresh.output
+    (aside,) = folder.glob("previous-*")
+    assert (aside / "study.sqlite").read_bytes() == before
 
 
 def test_bad_calibration_file_is_one_error_line_and_exit_2(invoke, tmp_path):
