@@ -509,9 +509,6 @@ def execute(
     """
     t0 = time.perf_counter()
     folder = Path(out)
-    if resume and overwrite:
-        raise StudyError("--resume continues the stored study, --overwrite starts over: not both")
-    check_study_folder(folder)
     base = str(study.base.resolve())
     bh = base_hash(study)
     points = design_points(study)
