@@ -203,14 +203,19 @@ class ForceElements:
 
         return force
 
-    def _frames(self, q, q_t) -> dict[str, tuple[list[float], ...]]:
-        """Per tree: link origin x, y, angle cosine, sine, origin velocity x, y, angular
-        velocity, and each link's joint axis (x, y) (prismatic) in the model frame."""
+    def _frames(
+        self, q, q_t, only: frozenset[str] | None = None
+    ) -> dict[str, tuple[list[float], ...]]:
+        """Per tree (those in ``only``, else all): link origin x, y, angle cosine, sine, origin
+        velocity x, y, angular velocity, and each link's joint axis (x, y) (prismatic) in the
+        model frame."""
         q = q.tolist() if hasattr(q, "tolist") else list(q)  # plain floats: faster below
         q_t = q_t.tolist() if hasattr(q_t, "tolist") else list(q_t)
         cos, sin = math.cos, math.sin
         out = {}
         for name, (bx, by), links in self._plan:
+            if only is not None and name not in only:
+                continue
             n = len(links)
             ox, oy, cs, sn = [0.0] * n, [0.0] * n, [1.0] * n, [0.0] * n
             vx, vy, w, ax, ay = [0.0] * n, [0.0] * n, [0.0] * n, [0.0] * n, [0.0] * n
@@ -323,9 +328,11 @@ class ForceElements:
 
     def length(self, mbs: exu.MainSystem, name: str) -> float:
         """Spring element ``name``'s length L [m] at the system's current state."""
-        q = mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current)
-        fr = self._frames(q, q)  # velocities are not needed for a length
         e = next(e for e in self.springs if e.name == name)
+        q = mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current)
+        # called after every step (the touch-down event): only the element's two trees, and
+        # velocities are not needed for a length
+        fr = self._frames(q, q, frozenset((e.far.tree, e.point.tree)))
         x0, y0, _, _ = _position(fr, e.far)
         x1, y1, _, _ = _position(fr, e.point)
         return math.hypot(x1 - x0, y1 - y0)
