@@ -328,29 +328,11 @@ def kinematics_figure(result: RunResult) -> Figure:
     from crashlab.export.animation import cabin_limits, draw_cabin
 
     x_lo, x_hi, z_lo, z_hi = cabin_limits(scene)
-    n = len(indices)
-    panel_w = 2.0  # [in]
-    panel_h = panel_w * (z_hi - z_lo) / (x_hi - x_lo)
-    width, height = max(panel_w * n + 0.8, 4.0), min(panel_h + 1.4, 8.0)
-    fig = _figure(width, height, layout=None)
-    fig.subplots_adjust(
-        left=0.6 / width, right=1 - 0.1 / width, bottom=0.85 / height, top=1 - 0.55 / height,
-        wspace=0.08,
-    )  # fmt: skip
-    axes = fig.subplots(1, n, squeeze=False)[0]
+    limits = (x_lo, x_hi, z_lo, z_hi)
+    fig, axes = _panel_row(len(indices), limits, 2.0, (0.8, 1.4), (0.6, 0.85))
     for k, (ax, i) in enumerate(zip(axes, indices, strict=True)):
         draw_cabin(ax, scene, k)
-        ax.set_xlim(x_lo, x_hi)
-        ax.set_ylim(z_lo, z_hi)
-        ax.set_aspect("equal", adjustable="box")
-        ax.set_title(f"{t[i] * 1e3:.0f} ms", fontsize="medium")
-        ax.set_xlabel("x [m]")
-        ax.tick_params(labelsize=8)
-        ax.grid(True, alpha=0.25)
-        if k == 0:
-            ax.set_ylabel("z [m]")
-        else:
-            ax.tick_params(labelleft=False)
+        _style_panel(ax, k, limits, t[i], labelsize=8)
     fig.text(
         0.5, 0.02,
         "pads indented by the contact penetration · dotted: infinite contact planes · "
@@ -359,6 +341,47 @@ def kinematics_figure(result: RunResult) -> Figure:
     )  # fmt: skip
     fig.suptitle(_title(result, "kinematics (vehicle-1 frame, x forward)"), fontsize="medium")
     return fig
+
+
+def _panel_row(
+    n: int,
+    limits: tuple[float, float, float, float],
+    panel_width: float,
+    extra: tuple[float, float],
+    margins: tuple[float, float],
+) -> tuple[Figure, list]:
+    """A row of ``n`` equal-aspect kinematics panels ``panel_width`` [in] wide for the x, z
+    ``limits`` [m]; ``extra`` (width, height) [in] around them; ``margins`` (left, bottom)
+    [in]. Fixed margins instead of constrained layout: half the time for six panels, and the
+    panels are all alike, so there is nothing for a layout engine to balance."""
+    x_lo, x_hi, z_lo, z_hi = limits
+    panel_height = panel_width * (z_hi - z_lo) / (x_hi - x_lo)
+    width = max(panel_width * n + extra[0], 4.0)
+    height = min(panel_height + extra[1], 8.0)
+    fig = _figure(width, height, layout=None)
+    fig.subplots_adjust(
+        left=margins[0] / width, right=1 - 0.1 / width, bottom=margins[1] / height,
+        top=1 - 0.55 / height, wspace=0.08,
+    )  # fmt: skip
+    return fig, list(fig.subplots(1, n, squeeze=False)[0])
+
+
+def _style_panel(
+    ax, k: int, limits: tuple[float, float, float, float], time: float, labelsize
+) -> None:
+    """Limits [m], equal aspect, the panel's time [s] as its title in ms, axis labels on the
+    first panel only."""
+    ax.set_xlim(limits[0], limits[1])
+    ax.set_ylim(limits[2], limits[3])
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_title(f"{time * 1e3:.0f} ms", fontsize="medium")
+    ax.set_xlabel("x [m]")
+    ax.tick_params(labelsize=labelsize)
+    ax.grid(True, alpha=0.25)
+    if k == 0:
+        ax.set_ylabel("z [m]")
+    else:
+        ax.tick_params(labelleft=False)
 
 
 def _stick_figure(result: RunResult, indices: list[int]) -> Figure:
@@ -389,18 +412,8 @@ def _stick_figure(result: RunResult, indices: list[int]) -> Figure:
     if not np.isfinite([x_lo, x_hi, z_lo, z_hi]).all():
         x_lo, x_hi, z_lo, z_hi = -1.0, 1.0, -1.0, 1.0
 
-    n = len(indices)
-    panel_w = 1.9  # [in]
-    panel_h = panel_w * (z_hi - z_lo) / (x_hi - x_lo)
-    width, height = max(panel_w * n + 0.7, 4.0), min(panel_h + 1.3, 8.0)
-    # Fixed margins [in] instead of constrained layout: half the time for six panels, and the
-    # panels are all alike, so there is nothing for a layout engine to balance.
-    fig = _figure(width, height, layout=None)
-    fig.subplots_adjust(
-        left=0.55 / width, right=1 - 0.1 / width, bottom=0.8 / height, top=1 - 0.55 / height,
-        wspace=0.08,
-    )  # fmt: skip
-    axes = fig.subplots(1, n, squeeze=False)[0]
+    limits = (x_lo, x_hi, z_lo, z_hi)
+    fig, axes = _panel_row(len(indices), limits, 1.9, (0.7, 1.3), (0.55, 0.8))
     for k, (ax, i) in enumerate(zip(axes, indices, strict=True)):
         for g, pts in groups.items():
             if not pts:
@@ -418,17 +431,7 @@ def _stick_figure(result: RunResult, indices: list[int]) -> Figure:
             centre = (th["head_cg_x"].iat[i], th["head_cg_z"].iat[i])
             if np.isfinite(centre).all():
                 ax.add_patch(Circle(centre, head_r, fc="lightsteelblue", ec="tab:blue", lw=1.5))
-        ax.set_xlim(x_lo, x_hi)
-        ax.set_ylim(z_lo, z_hi)
-        ax.set_aspect("equal", adjustable="box")
-        ax.set_title(f"{t[i] * 1e3:.0f} ms", fontsize="medium")
-        ax.set_xlabel("x [m]")
-        ax.tick_params(labelsize="x-small")
-        ax.grid(True, alpha=0.25)
-        if k == 0:
-            ax.set_ylabel("z [m]")
-        else:
-            ax.tick_params(labelleft=False)
+        _style_panel(ax, k, limits, t[i], labelsize="x-small")
     fig.legend(loc="lower center", ncol=3, fontsize="small", frameon=False)
     fig.suptitle(_title(result, "kinematics (vehicle-1 frame, x forward)"), fontsize="medium")
     return fig
