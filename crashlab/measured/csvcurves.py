@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from crashlab.errors import MeasuredDataError
+from crashlab.measured._files import read_bounded
 
 DELIMITERS = {",": ",", ";": ";", "tab": "\t", "\t": "\t"}
 
@@ -75,9 +76,6 @@ def detect_delimiter(header_line: str, decimal: str) -> str:
     return best if counts[best] else ","
 
 
-MAX_FILE_BYTES = 200_000_000  # 20 channels of 10 s at 100 kHz are about 200 MB of text
-
-
 def read_csv_table(
     path: str | os.PathLike[str], options: CsvOptions = CsvOptions()
 ) -> pd.DataFrame:
@@ -92,19 +90,7 @@ def read_csv_table(
         raise MeasuredDataError(
             f"decimal must be '.' or ',', got {options.decimal!r}", file=p, field="csv.decimal"
         )
-    try:
-        size = p.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise MeasuredDataError(
-                f"{size / 1e6:.0f} MB is larger than a curve file crashlab reads "
-                f"({MAX_FILE_BYTES / 1e6:.0f} MB); decimate or split it",
-                file=p,
-            )
-        data = p.read_bytes()
-    except FileNotFoundError:
-        raise MeasuredDataError("curve file not found", file=p) from None
-    except OSError as exc:
-        raise MeasuredDataError(f"cannot read the file: {exc.strerror or exc}", file=p) from None
+    data = read_bounded(p, "a curve file", "; decimate or split it", missing="curve file not found")
     text = _decode(data, options.encoding, p)
     lines = text.splitlines()
     if not any(line.strip() for line in lines):

@@ -42,6 +42,7 @@ import numpy as np
 
 from crashlab.errors import ExportError, MeasuredDataError
 from crashlab.export.atomic import atomic_directory
+from crashlab.measured._files import read_bounded
 
 NOVALUE = "NOVALUE"
 EDITION = "1.6"
@@ -149,22 +150,9 @@ def decode(data: bytes) -> str:
         return data.decode("latin-1")
 
 
-MAX_FILE_BYTES = 200_000_000  # one channel of 10 s at 1 MHz is about 100 MB of text
-
-
 def _read_text(path: Path) -> str:
     """The file's text; a file that is not text (binary, UTF-16) is refused unquoted."""
-    try:
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise MeasuredDataError(
-                f"{size / 1e6:.0f} MB is larger than an ISO-MME file crashlab reads "
-                f"({MAX_FILE_BYTES / 1e6:.0f} MB)",
-                file=path,
-            )
-        data = path.read_bytes()
-    except OSError as exc:
-        raise MeasuredDataError(f"cannot read the file: {exc.strerror or exc}", file=path) from None
+    data = read_bounded(path, "an ISO-MME file")
     if b"\x00" in data:
         what = "UTF-16 text" if data[:2] in (b"\xff\xfe", b"\xfe\xff") else "binary data"
         raise MeasuredDataError(
