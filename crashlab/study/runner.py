@@ -451,7 +451,11 @@ def _open_client(scheduler: Any, n_workers: int | None) -> tuple[Any, Any, bool]
                     threads_per_worker=1,
                     processes=True,
                     dashboard_address=None,
-                    silence_logs=logging.ERROR,
+                    # CRITICAL, not ERROR: a worker whose scheduler closes first (a Ctrl-C,
+                    # or the end of a study) logs its failed heartbeat as an error with a
+                    # traceback (seen in CI: CommClosedError "Stream is closed"); a run's own
+                    # failure reaches the store with its exception text either way
+                    silence_logs=logging.CRITICAL,
                 )
         except KeyboardInterrupt:  # Ctrl-C while the cluster started: stop it, quietly
             if cluster is not None:
@@ -608,23 +612,6 @@ def _prepare_store(folder: Path, *, resume: bool, overwrite: bool) -> Path | Non
     )
 
 
-@contextmanager
-def _muted_distributed_logs(mute: bool) -> Iterator[None]:
-    """distributed's loggers at CRITICAL inside the block when ``mute``, restored after."""
-    if not mute:
-        yield
-        return
-    loggers = [logging.getLogger(n) for n in ("distributed", "tornado", "asyncio")]
-    levels = [lg.level for lg in loggers]
-    for lg in loggers:
-        lg.setLevel(logging.CRITICAL)
-    try:
-        yield
-    finally:
-        for lg, level in zip(loggers, levels, strict=True):
-            lg.setLevel(level)
-
-
 def _run_dask(
     rec: _Recorder,
     todo: list[tuple[DesignPoint, str, str]],
@@ -638,7 +625,6 @@ def _run_dask(
 
     client, cluster, owned = _open_client(scheduler, n_workers)
     futures: dict[Any, tuple[DesignPoint, str]] = {}
-    interrupted = False
     try:
         for p, rid, h in todo:
             fut = client.submit(
@@ -663,19 +649,11 @@ def _run_dask(
                 }
             fut.release()
             rec.record(p, rid, p.overrides, res)
-    except KeyboardInterrupt:
-        interrupted = True
-        raise
     finally:
-        # after a Ctrl-C the cluster is torn down mid-conversation, and distributed logs the
-        # closed comms as errors with tracebacks (a "... is closed" traceback failed the Ctrl-C
-        # test once in 14 runs under load; which process logged it was not found); the user
-        # asked for the stop and gets crashlab's one line, so those logs are muted then
-        with _muted_distributed_logs(interrupted):
-            pending = [f for f in futures if not f.done()]
-            if pending:
-                client.cancel(pending)
-            if owned:
-                client.close()
-                if cluster is not None:
-                    cluster.close()
+        pending = [f for f in futures if not f.done()]
+        if pending:
+            client.cancel(pending)
+        if owned:
+            client.close()
+            if cluster is not None:
+                cluster.close()
