@@ -291,3 +291,22 @@ def test_bad_value_and_empty_channel(copy: Path):
     path.write_text(header, encoding="utf-8")
     with pytest.raises(MeasuredDataError, match=r"test\.003: the channel holds no values"):
         read_isomme(copy)
+
+
+@pytest.mark.parametrize("with_nan", [False, True])
+def test_whole_channel_formatting_is_value_by_value_formatting(with_nan: bool):
+    # the fast all-finite path must write exactly the text of format_value, sample by sample:
+    # signs, negative zero, subnormals, the largest doubles, values that round up a decade
+    rng = np.random.default_rng(13)
+    values = np.concatenate(
+        [
+            rng.normal(0.0, 1e3, 500),
+            10.0 ** rng.uniform(-300, 300, 200) * rng.choice([-1.0, 1.0], 200),
+            [0.0, -0.0, 5e-324, -2.2250738585072014e-308, 1.7976931348623157e308],
+            [9.99999995, 9.99999994, -0.099999999949, 123456785.0],
+        ]
+    )
+    if with_nan:
+        values[[3, 77]] = [np.nan, np.inf]
+    assert isomme.format_values(values) == [isomme.format_value(float(v)) for v in values]
+    assert isomme.format_values(np.array([])) == []
