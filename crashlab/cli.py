@@ -912,19 +912,49 @@ def calibrate(
 
 
 def cli() -> None:
-    """Entry point of the ``crashlab`` console script and ``python -m crashlab``."""
+    """Entry point of the ``crashlab`` console script and ``python -m crashlab``.
+
+    The command's work is done when ``app`` returns: the exit handlers run (multiprocessing's,
+    logging's, Dask's, ...) and the output is flushed, then the process leaves with
+    ``os._exit``. CPython's own teardown of the loaded modules (Exudyn, pandas, numpy) would
+    add 0.15-0.45 s to every command and does nothing for the user (measured on
+    ``crashlab run scenarios/rear_33kmh.yaml``: 0.15-0.44 s from the last output to the
+    process's end, 0.004-0.009 s this way; benchmarks/README.md).
+    """
     try:
         app(prog_name="crashlab")
+        code: int = EXIT_OK
     except SystemExit as done:
-        if done.code != EXIT_INTERRUPTED:
-            raise
         # A KeyboardInterrupt that arrived while Exudyn ran Python code for the solver leaves
-        # CPython's "unhandled Ctrl-C" flag set, even though crashlab handled it; at exit the
-        # interpreter would then kill itself with SIGINT (status -2, not 130). Everything is
-        # closed and written by now: leave with 130 directly.
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(EXIT_INTERRUPTED)
+        # CPython's "unhandled Ctrl-C" flag set, even though crashlab handled it; at a normal
+        # exit the interpreter would then kill itself with SIGINT (status -2, not 130).
+        code = _exit_status(done.code)
+    _leave(code)
+
+
+def _exit_status(code: object) -> int:
+    """The process status of ``SystemExit(code)``, as the interpreter would make it."""
+    if code is None:
+        return EXIT_OK
+    if isinstance(code, int):
+        return code & 0xFF
+    print(code, file=sys.stderr)  # SystemExit("text"): the interpreter prints it, status 1
+    return EXIT_INTERNAL
+
+
+def _leave(code: int) -> NoReturn:
+    """Run the exit handlers, flush, and end the process with ``code`` (no module teardown)."""
+    import atexit
+
+    try:
+        atexit._run_exitfuncs()
+    finally:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):  # a closed pipe: nothing more can reach it
+                pass
+        os._exit(code)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from crashlab.errors import ExportError, ScenarioError, SolverError
-from crashlab.export import PlotWorker, RunFiles, visuals_wanted, write_results
+from crashlab.export import ExportWorker, RunFiles, export_jobs, write_results
 from crashlab.interrupts import interrupt_wins
 from crashlab.model.build import build_model
 from crashlab.names import check_name, output_folder
@@ -160,9 +160,9 @@ def run(
     scenario = load_scenario(path, overrides)
     folder = default_output_dir(scenario, out, texts, name)
     loaded = wallclock.perf_counter()
-    # the plotting process starts now so that its matplotlib import overlaps the solve (a
-    # detached drawing imports it after the return instead)
-    worker = PlotWorker() if wait_visuals and visuals_wanted(scenario) else None
+    # the export process starts now so that its openpyxl (and matplotlib) imports overlap the
+    # solve (a detached drawing imports matplotlib after the return instead)
+    worker = ExportWorker(export_jobs(scenario, wait_visuals))
     try:
         result = simulate(scenario)
         result.wall_times["load"] = loaded - t0
@@ -178,8 +178,7 @@ def run(
                 partial=None,
             ) from None
     finally:
-        if worker is not None:
-            worker.close()
+        worker.close()
     try:
         check_complete(result)
     except SolverError as error:

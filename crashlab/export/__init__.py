@@ -19,7 +19,7 @@ import sys
 import threading
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -71,7 +71,8 @@ def __getattr__(name: str) -> Any:
 
 
 __all__ = [
-    "PlotWorker",
+    "ExportWorker",
+    "export_jobs",
     "RunFiles",
     "visuals_wanted",
     "CSV_FILE",
@@ -123,7 +124,7 @@ def write_results(
     out_dir: str | os.PathLike[str],
     *,
     plots_enabled: bool | None = None,
-    plot_worker: PlotWorker | None = None,
+    plot_worker: ExportWorker | None = None,
     wait_visuals: bool = True,
 ) -> RunFiles:
     """Write every output of ``result`` into ``out_dir`` (created or replaced atomically).
@@ -134,8 +135,9 @@ def write_results(
             ``run.json`` (an earlier results folder); anything else raises ExportError.
         plots_enabled: write the PNGs, animation and report page; ``None`` follows the
             scenario's ``output.plots``, ``output.animation`` and ``output.report``.
-        plot_worker: a :class:`PlotWorker` started earlier (its matplotlib import then
-            overlaps the solve); a new one is started otherwise.
+        plot_worker: an :class:`ExportWorker` started earlier for :func:`export_jobs` (its
+            openpyxl and matplotlib imports then overlap the solve); a new one is started
+            otherwise (or if it was started for other jobs).
         wait_visuals: False: return once the numbers are written and let a detached process
             draw the visuals (figures, animation, page) into the folder afterwards
             (``files.visuals`` is its handle; see crashlab.export.visuals). Only for a
@@ -179,22 +181,23 @@ def write_results(
 
     started = time.perf_counter()
     held: list[int] = []  # the detached drawing's folder descriptor and marker lock
+    jobs = [XLSX_JOB] + ([VISUALS_JOB] if plots_enabled and not detached else [])
     try:
         with atomic_directory(final) as tmp:
-            # plots in a second process while the tables are written
-            worker = None
-            if plots_enabled and not detached:
-                worker = plot_worker if plot_worker is not None else PlotWorker()
-                try:
-                    worker.submit(result, tmp)
-                except Exception as error:
-                    worker.close()
-                    if strict:
-                        raise
-                    result.export_problems.append(f"plots: {type(error).__name__}: {error}")
-                    worker = None
-            elif plot_worker is not None:
-                plot_worker.close()
+            # the spreadsheet (and the visuals, unless detached) in a second process while the
+            # CSV, ISO-MME and YAML are written here
+            if plot_worker is not None and plot_worker.jobs != tuple(jobs):
+                plot_worker.close()  # started for other jobs (e.g. a run that failed)
+                plot_worker = None
+            worker = plot_worker if plot_worker is not None else ExportWorker(jobs)
+            try:
+                worker.submit(result, tmp)
+            except Exception:  # e.g. a partial result that does not pickle
+                worker.close()
+                if strict:
+                    raise
+                worker = ExportWorker(jobs, fork=False)  # the jobs then run here
+                worker.submit(result, tmp)
             try:
                 # Module-attribute calls (not names imported above) so a monkeypatched writer
                 # is the one used -- the atomicity tests rely on that.
@@ -204,7 +207,6 @@ def write_results(
                         lambda: tables.write_scenario_yaml(result, tmp / SCENARIO_FILE),
                     ),
                     attempt(CSV_FILE, lambda: tables.write_csv(result, tmp / CSV_FILE)),
-                    attempt(XLSX_FILE, lambda: tables.write_xlsx(result, tmp / XLSX_FILE)),
                 ]
                 if tables.scenario_value(result.scenario, "output.isomme", True):
                     # the ISO/TS 13499 test other crash tools read: isomme/<name>.mme + Channel/
@@ -217,15 +219,28 @@ def write_results(
                         is not None
                     ):
                         written.append(tmp / ISOMME_FOLDER)
+                done = worker.wait_jobs()
             except BaseException:
-                if worker is not None:
-                    worker.close()
+                worker.close()
                 raise
+            for job, outcome in done.items():
+                if isinstance(outcome, BaseException):
+                    if strict:
+                        raise outcome
+                    result.export_problems.append(
+                        f"{_JOB_LABELS[job]}: {type(outcome).__name__}: {outcome}"
+                    )
+            xlsx = done[XLSX_JOB]
+            if not isinstance(xlsx, BaseException):
+                written[2:2] = xlsx  # in its place: the YAML, the CSV, then the spreadsheet
             state = {"status": "none"}
-            if worker is not None:
-                drawn = attempt("plots", worker.wait)
-                written += drawn or []
-                state = {"status": "complete" if drawn is not None else "failed"}
+            if VISUALS_JOB in done:
+                drawn = done[VISUALS_JOB]
+                if isinstance(drawn, BaseException):
+                    state = {"status": "failed"}
+                else:
+                    written += drawn
+                    state = {"status": "complete"}
             elif detached:
                 # the marker is locked before the folder is swapped in: from its first moment
                 # in place, the folder says (and a later run sees) that it is being drawn
@@ -308,21 +323,54 @@ def visuals_wanted(scenario: Any) -> bool:
     )
 
 
-class PlotWorker:
-    """Draws a run's PNGs in a second process, so plotting overlaps the table writing.
+# the jobs an ExportWorker can do in its second process
+XLSX_JOB = XLSX_FILE  # the spreadsheet (openpyxl ~0.25 s to import, ~0.2 s to write)
+VISUALS_JOB = "plots"  # the figures, animation and report page (matplotlib ~0.35 s)
+# a job's failure in a partial run's export_problems is labelled as the in-process writers were
+_JOB_LABELS = {XLSX_JOB: XLSX_FILE, VISUALS_JOB: "plots"}
 
-    Start it early (``PlotWorker()`` before the solve): the child imports matplotlib (~0.35 s)
-    while the parent solves, then waits for one ``submit(result, folder)``. ``wait()`` returns
-    the written paths or re-raises the child's exception; ``close()`` stops an unused child.
-    Where forking is not possible it plots in-process at ``wait()``.
+
+def _prepare_job(job: str) -> None:
+    """The slow imports of ``job``, done by the worker before there is anything to write."""
+    if job == XLSX_JOB:
+        importlib.import_module("openpyxl")
+    else:
+        importlib.import_module("crashlab.export.plots")
+
+
+def _run_job(job: str, result: RunResult, folder: Path) -> list[Path]:
+    # module attributes (not names imported above): a monkeypatched writer is the one used
+    if job == XLSX_JOB:
+        return [tables.write_xlsx(result, folder / XLSX_FILE)]
+    return _write_plots(result, folder)
+
+
+class JobFailed(Exception):
+    """Raised in the parent for a worker job whose own exception could not be sent back."""
+
+
+class ExportWorker:
+    """Writes a run's spreadsheet and draws its visuals in a second process, so that they
+    overlap the CSV, ISO-MME and YAML writing of the parent (two cores: about half the export).
+
+    Start it early (``ExportWorker(jobs)`` before the solve): the child does its jobs' slow
+    imports (openpyxl, matplotlib) while the parent solves, then waits for one
+    ``submit(result, folder)`` and does its jobs in order. ``wait()`` returns every written
+    path or raises the first failure; ``wait_jobs()`` gives each job's paths or exception.
+    ``close()`` stops an unused child. Where forking is not possible the jobs run in-process
+    at ``wait()``.
     """
 
     TIMEOUT = 300.0  # s: PNGs ~0.3 s, an animation ~2 s; a child that takes this long is stuck
 
-    def __init__(self) -> None:
+    def __init__(self, jobs: Sequence[str] = (VISUALS_JOB,), *, fork: bool = True) -> None:
+        unknown = [j for j in jobs if j not in _JOB_LABELS]
+        if unknown or not jobs:
+            raise ValueError(f"ExportWorker jobs must be some of {list(_JOB_LABELS)}: {jobs}")
+        self.jobs = tuple(jobs)
         self._job: tuple[RunResult, Path] | None = None
         self._process = None
-        if not _can_fork():
+        if not (fork and _can_fork()):
             return
         context = multiprocessing.get_context("fork")
         # Pipe(duplex=False) returns (receiving end, sending end)
@@ -333,12 +381,13 @@ class PlotWorker:
             # the kernel's parent-death signal follows the forking *thread*: only the main
             # thread lives as long as the process
             args=(
+                self.jobs,
                 child_in,
                 child_out,
                 (self._to_child, self._from_child),
                 threading.current_thread() is threading.main_thread(),
             ),
-            name="crashlab-plots",
+            name="crashlab-export",
             daemon=True,
         )
         self._process.start()
@@ -347,7 +396,11 @@ class PlotWorker:
 
     @staticmethod
     def _serve(
-        receive: Any, send: Any, parent_ends: tuple[Any, ...], bind_to_parent: bool = True
+        jobs: tuple[str, ...],
+        receive: Any,
+        send: Any,
+        parent_ends: tuple[Any, ...],
+        bind_to_parent: bool = True,
     ) -> None:
         # Ctrl-C is the parent's to handle: it stops this child with close()
         signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -357,22 +410,36 @@ class PlotWorker:
         for end in parent_ends:  # the fork copied them: close, or recv() never sees EOF
             end.close()
         try:
-            importlib.import_module("crashlab.export.plots")  # the slow part, done ahead
+            for job in jobs:
+                _prepare_job(job)  # the slow part, done ahead
             result, folder = receive.recv()
-        except (EOFError, OSError):  # the parent had nothing to plot, or is gone
+        except (EOFError, OSError):  # the parent had nothing to write, or is gone
             return
         except BaseException:
             _reply(send, ("error", (None, traceback.format_exc())))
             return
+        outcomes: dict[str, tuple[str, Any]] = {}
         try:
-            _reply(send, ("ok", [str(p) for p in _write_plots(result, Path(folder))]))
-        except BaseException as error:  # everything goes back to the parent
-            if os.getppid() != parent:  # orphaned mid-plot: nobody to tell, leave quietly
-                return
+            for job in jobs:
+                try:
+                    outcomes[job] = ("ok", [str(p) for p in _run_job(job, result, Path(folder))])
+                except BaseException as error:  # everything goes back to the parent
+                    if os.getppid() != parent:  # orphaned mid-job: nobody to tell, leave
+                        return
+                    outcomes[job] = ("error", (error, traceback.format_exc()))
             try:
-                _reply(send, ("error", (error, traceback.format_exc())))
-            except Exception:  # the exception itself does not pickle
-                _reply(send, ("error", (None, traceback.format_exc())))
+                _reply(send, ("ok", outcomes))
+            except Exception:  # an exception itself does not pickle: its text goes instead
+                _reply(
+                    send,
+                    (
+                        "ok",
+                        {
+                            job: (status, (None, payload[1]) if status == "error" else payload)
+                            for job, (status, payload) in outcomes.items()
+                        },
+                    ),
+                )
         finally:
             try:
                 send.close()
@@ -380,50 +447,81 @@ class PlotWorker:
                 pass
 
     def submit(self, result: RunResult, folder: Path) -> None:
-        """Start drawing ``result``'s PNGs into ``folder``."""
+        """Start the jobs on ``result``, writing into ``folder``."""
         self._job = (result, Path(folder))
         if self._process is not None:
             # the result travels pickled (a few MB, milliseconds)
             self._to_child.send((result, str(folder)))
             self._to_child.close()
 
-    def wait(self) -> list[Path]:
-        """Paths of the written PNGs; raises what the plotting raised."""
+    def wait_jobs(self) -> dict[str, list[Path] | BaseException]:
+        """Each job's written paths, or the exception it raised (in job order)."""
         if self._job is None:
-            raise ExportError("PlotWorker.wait() without submit()")
+            raise ExportError("ExportWorker.wait() without submit()")
         if self._process is None:
-            return _write_plots(*self._job)
+            out: dict[str, list[Path] | BaseException] = {}
+            for job in self.jobs:
+                try:
+                    out[job] = _run_job(job, *self._job)
+                except Exception as error:  # noqa: BLE001 - returned, as from the child
+                    out[job] = error
+            return out
         ready = multiprocessing.connection.wait(
             [self._from_child, self._process.sentinel], timeout=self.TIMEOUT
         )
         if not ready:
             self.close()
-            raise ExportError(f"the plotting process did not finish within {self.TIMEOUT:g} s")
+            raise ExportError(f"the export process did not finish within {self.TIMEOUT:g} s")
         try:
             status, payload = self._from_child.recv()
         except (EOFError, OSError):
             self._process.join()
             raise ExportError(
-                f"the plotting process died (exit code {self._process.exitcode})"
+                f"the export process died (exit code {self._process.exitcode})"
             ) from None
         self._process.join()
-        if status == "ok":
-            return [Path(p) for p in payload]
-        error, text = payload
-        if error is None:
-            raise ExportError(f"plotting failed: {text.strip().splitlines()[-1]}")
-        if hasattr(error, "add_note"):
-            error.add_note(f"in the plotting process:\n{text}")
-        raise error
+        if status != "ok":  # the child failed before any job (its imports)
+            _, text = payload
+            raise ExportError(f"the export process failed: {text.strip().splitlines()[-1]}")
+        out = {}
+        for job, (state, value) in payload.items():
+            if state == "ok":
+                out[job] = [Path(p) for p in value]
+                continue
+            error, text = value
+            if error is None:
+                error = JobFailed(f"{_JOB_LABELS[job]}: {text.strip().splitlines()[-1]}")
+            if hasattr(error, "add_note"):
+                error.add_note(f"in the export process:\n{text}")
+            out[job] = error
+        return out
+
+    def wait(self) -> list[Path]:
+        """Every written path, in job order; raises the first job's failure."""
+        paths: list[Path] = []
+        for outcome in self.wait_jobs().values():
+            if isinstance(outcome, BaseException):
+                raise outcome
+            paths += outcome
+        return paths
 
     def close(self) -> None:
         """Stop the child if it is still running (nothing submitted, or cancelled)."""
         if self._process is None:
             return
         if not self._job:
-            # an unused child sees end-of-file once its import is done, and leaves
+            # an unused child sees end-of-file once its imports are done, and leaves
             self._to_child.close()
             self._process.join(timeout=5.0)
-        if self._process.is_alive():  # cancelled mid-plot, or stuck
+        if self._process.is_alive():  # cancelled mid-job, or stuck
             self._process.terminate()
             self._process.join()
+
+
+def export_jobs(scenario: Any, wait_visuals: bool = True) -> tuple[str, ...]:
+    """What a run's ExportWorker does: the spreadsheet, and the visuals when they are waited
+    for (a detached drawing does them otherwise, see crashlab.export.visuals)."""
+    jobs = [XLSX_JOB]
+    if wait_visuals and visuals_wanted(scenario):
+        jobs.append(VISUALS_JOB)
+    return tuple(jobs)

@@ -105,7 +105,7 @@ def detach(
     return int(text)
 
 
-DRAW_TIMEOUT = 300.0  # s: as PlotWorker.TIMEOUT (PNGs ~0.6 s, an animation ~3 s here)
+DRAW_TIMEOUT = 300.0  # s: as ExportWorker.TIMEOUT (PNGs ~0.6 s, an animation ~3 s here)
 RECORD_GRACE = 30  # s to record a timed-out drawing as failed before the process is killed
 
 

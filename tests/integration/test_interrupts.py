@@ -122,6 +122,29 @@ def test_partial_run_keeps_what_can_be_written_and_exits_3(tmp_path, monkeypatch
     assert "isomme" not in kept
 
 
+def test_partial_run_records_a_spreadsheet_the_export_process_could_not_write(
+    tmp_path, monkeypatch
+) -> None:
+    # the spreadsheet is written by the forked export process: its failure comes back to the
+    # parent and is recorded like an in-process writer's, and the rest is written in order
+    from crashlab.export import tables
+
+    def broken(result, path):
+        raise ExportError("sheet too wide")
+
+    monkeypatch.setattr(tables, "write_xlsx", broken)  # the fork copies the patched module
+    blow_up = ["collision.duration=0.3 s", "solver.method=rk44", "solver.step=5 ms"]
+    blow_up += ["output.plots=false"]
+    out = tmp_path / "out"
+    args = ["run", str(REAR_33), "--out", str(out), "--name", "partial"]
+    result = CliRunner().invoke(app, [*args, *[a for o in blow_up for a in ("--set", o)]])
+    assert result.exit_code == 3, result.output
+    assert "not written: results.xlsx" in result.stderr
+    info = json.loads((out / "partial" / "run.json").read_text("utf-8"))
+    assert info["export_problems"] == ["results.xlsx: ExportError: sheet too wide"]
+    assert info["files"][:3] == ["scenario.resolved.yaml", "results.csv", "isomme"]
+
+
 def test_complete_run_stays_all_or_nothing(tmp_path, monkeypatch) -> None:
     from crashlab.export import isomme
 
@@ -137,14 +160,14 @@ def test_complete_run_stays_all_or_nothing(tmp_path, monkeypatch) -> None:
 ORPHAN = """
 import sys, time
 from pathlib import Path
-from crashlab.export import PlotWorker, plots
+from crashlab.export import ExportWorker, plots
 
 def slow(result, folder):
     time.sleep(30)  # the parent is killed meanwhile
     return []
 
 plots.write_plots = slow  # the fork copies it
-worker = PlotWorker()
+worker = ExportWorker()
 worker.submit(None, Path(sys.argv[2]))  # any picklable result will do for `slow`
 print(worker._process.pid, flush=True)
 time.sleep(60)

@@ -8,7 +8,7 @@ import pytest
 
 import crashlab
 from crashlab.errors import ExportError
-from crashlab.export import PlotWorker, plots
+from crashlab.export import ExportWorker, plots
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
@@ -22,7 +22,7 @@ def result():
 
 
 def test_worker_writes_the_pngs(result, tmp_path):
-    worker = PlotWorker()
+    worker = ExportWorker()
     assert worker._process is not None  # Linux: a real child process
     worker.submit(result, tmp_path)
     paths = worker.wait()
@@ -37,14 +37,14 @@ def test_error_in_the_child_is_raised_in_the_parent(result, tmp_path, monkeypatc
 
     # the fork copies the patched module: the child plots with `broken`
     monkeypatch.setattr(plots, "write_plots", broken)
-    worker = PlotWorker()
+    worker = ExportWorker()
     worker.submit(result, tmp_path)
     with pytest.raises(RuntimeError, match="no ink"):
         worker.wait()
 
 
 def test_unused_worker_leaves_at_close():
-    worker = PlotWorker()
+    worker = ExportWorker()
     worker.close()
     assert not worker._process.is_alive()
     # it saw end-of-file and returned by itself (terminate() would leave exit code -15)
@@ -53,14 +53,14 @@ def test_unused_worker_leaves_at_close():
 
 def test_serial_fallback(result, tmp_path, monkeypatch):
     monkeypatch.setenv("CRASHLAB_SERIAL_EXPORT", "1")
-    worker = PlotWorker()
+    worker = ExportWorker()
     assert worker._process is None
     worker.submit(result, tmp_path)
     assert len(worker.wait()) == len(plots.PLOT_FILES)
 
 
 def test_wait_without_submit_is_an_error():
-    worker = PlotWorker()
+    worker = ExportWorker()
     try:
         with pytest.raises(ExportError):
             worker.wait()

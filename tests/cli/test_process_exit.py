@@ -1,0 +1,51 @@
+"""The console entry point ends the process itself (crashlab.cli.cli -> os._exit): the exit
+handlers still run, the output is all there, and the status is the command's."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+# a handler registered before the command runs, as a library (Dask, logging) would register one
+PROGRAM = """
+import atexit, sys
+atexit.register(lambda: print("exit handler ran", flush=True))
+from crashlab.cli import cli
+sys.argv = ["crashlab", *sys.argv[1:]]
+cli()
+"""
+
+
+def _crashlab(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-c", PROGRAM, *args],
+        capture_output=True, text=True, cwd=cwd, timeout=120,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("args", "status", "stream", "text"),
+    [
+        (("--version",), 0, "stdout", "crashlab "),
+        (("run", "no-such-scenario.yaml"), 2, "stderr", "Error: "),
+        (("run", "--no-such-option"), 2, "stderr", "No such option"),
+    ],
+)
+def test_status_output_and_exit_handlers(args, status, stream, text, tmp_path: Path) -> None:
+    done = _crashlab(*args, cwd=tmp_path)
+    assert done.returncode == status, done.stderr
+    assert text in getattr(done, stream)
+    assert done.stdout.rstrip().endswith("exit handler ran")  # after the command's output
+    assert "Traceback" not in done.stderr
+
+
+def test_long_output_reaches_a_pipe_whole(tmp_path: Path) -> None:
+    # the shipped scenarios as JSON: flushed in full before the process ends
+    done = _crashlab("scenarios", "--json", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    body = done.stdout.rsplit("exit handler ran", 1)[0]
+    assert len(json.loads(body)) >= 8
