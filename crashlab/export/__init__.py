@@ -181,11 +181,11 @@ def write_results(
 
     started = time.perf_counter()
     held: list[int] = []  # the detached drawing's folder descriptor and marker lock
-    jobs = [XLSX_JOB] + ([VISUALS_JOB] if plots_enabled and not detached else [])
+    jobs = _jobs(result.scenario, plots_enabled and not detached)
     try:
         with atomic_directory(final) as tmp:
-            # the spreadsheet (and the visuals, unless detached) in a second process while the
-            # CSV, ISO-MME and YAML are written here
+            # the spreadsheet, the ISO-MME test and (unless detached) the visuals in a second
+            # process while the YAML and the CSV are written here
             if plot_worker is not None and plot_worker.jobs != tuple(jobs):
                 plot_worker.close()  # started for other jobs (e.g. a run that failed)
                 plot_worker = None
@@ -208,17 +208,6 @@ def write_results(
                     ),
                     attempt(CSV_FILE, lambda: tables.write_csv(result, tmp / CSV_FILE)),
                 ]
-                if tables.scenario_value(result.scenario, "output.isomme", True):
-                    # the ISO/TS 13499 test other crash tools read: isomme/<name>.mme + Channel/
-                    isomme = importlib.import_module("crashlab.export.isomme")
-                    if (
-                        attempt(
-                            ISOMME_FOLDER,
-                            lambda: isomme.write_result_isomme(result, tmp / ISOMME_FOLDER),
-                        )
-                        is not None
-                    ):
-                        written.append(tmp / ISOMME_FOLDER)
                 done = worker.wait_jobs()
             except BaseException:
                 worker.close()
@@ -230,9 +219,10 @@ def write_results(
                     result.export_problems.append(
                         f"{_JOB_LABELS[job]}: {type(outcome).__name__}: {outcome}"
                     )
-            xlsx = done[XLSX_JOB]
-            if not isinstance(xlsx, BaseException):
-                written[2:2] = xlsx  # in its place: the YAML, the CSV, then the spreadsheet
+            for job in (XLSX_JOB, ISOMME_JOB):  # after the YAML and the CSV, in this order
+                outcome = done.get(job)
+                if isinstance(outcome, list):
+                    written += outcome
             state = {"status": "none"}
             if VISUALS_JOB in done:
                 drawn = done[VISUALS_JOB]
@@ -323,17 +313,21 @@ def visuals_wanted(scenario: Any) -> bool:
     )
 
 
-# the jobs an ExportWorker can do in its second process
+# The jobs an ExportWorker can do in its second process. Measured on rear_33kmh (2 cores):
+# the parent's YAML + CSV + run.json take ~0.33 s, the worker's spreadsheet + ISO-MME ~0.28 s.
 XLSX_JOB = XLSX_FILE  # the spreadsheet (openpyxl ~0.25 s to import, ~0.2 s to write)
+ISOMME_JOB = ISOMME_FOLDER  # the ISO-MME test (~0.07 s)
 VISUALS_JOB = "plots"  # the figures, animation and report page (matplotlib ~0.35 s)
 # a job's failure in a partial run's export_problems is labelled as the in-process writers were
-_JOB_LABELS = {XLSX_JOB: XLSX_FILE, VISUALS_JOB: "plots"}
+_JOB_LABELS = {XLSX_JOB: XLSX_FILE, ISOMME_JOB: ISOMME_FOLDER, VISUALS_JOB: "plots"}
 
 
 def _prepare_job(job: str) -> None:
     """The slow imports of ``job``, done by the worker before there is anything to write."""
     if job == XLSX_JOB:
         importlib.import_module("openpyxl")
+    elif job == ISOMME_JOB:
+        importlib.import_module("crashlab.export.isomme")
     else:
         importlib.import_module("crashlab.export.plots")
 
@@ -342,6 +336,11 @@ def _run_job(job: str, result: RunResult, folder: Path) -> list[Path]:
     # module attributes (not names imported above): a monkeypatched writer is the one used
     if job == XLSX_JOB:
         return [tables.write_xlsx(result, folder / XLSX_FILE)]
+    if job == ISOMME_JOB:
+        # the ISO/TS 13499 test other crash tools read: isomme/<name>.mme + Channel/
+        isomme = importlib.import_module("crashlab.export.isomme")
+        isomme.write_result_isomme(result, folder / ISOMME_FOLDER)
+        return [folder / ISOMME_FOLDER]
     return _write_plots(result, folder)
 
 
@@ -518,10 +517,17 @@ class ExportWorker:
             self._process.join()
 
 
-def export_jobs(scenario: Any, wait_visuals: bool = True) -> tuple[str, ...]:
-    """What a run's ExportWorker does: the spreadsheet, and the visuals when they are waited
-    for (a detached drawing does them otherwise, see crashlab.export.visuals)."""
+def _jobs(scenario: Any, visuals_here: bool) -> tuple[str, ...]:
     jobs = [XLSX_JOB]
-    if wait_visuals and visuals_wanted(scenario):
+    if tables.scenario_value(scenario, "output.isomme", True):
+        jobs.append(ISOMME_JOB)
+    if visuals_here:
         jobs.append(VISUALS_JOB)
     return tuple(jobs)
+
+
+def export_jobs(scenario: Any, wait_visuals: bool = True) -> tuple[str, ...]:
+    """What a run's ExportWorker does: the spreadsheet, the ISO-MME test (``output.isomme``)
+    and, when they are waited for, the visuals (a detached drawing does them otherwise, see
+    crashlab.export.visuals)."""
+    return _jobs(scenario, wait_visuals and visuals_wanted(scenario))

@@ -350,24 +350,39 @@ def _parameter_table(sc: Any) -> pd.DataFrame:
 # --------------------------------------------------------------------------------------------
 # CSV, YAML, JSON
 # --------------------------------------------------------------------------------------------
+CSV_BLOCK_ROWS = 1000  # rows formatted by one % (a bounded temporary, ~1.3 MB of text)
+
+
+def csv_rows(values: np.ndarray) -> str:
+    """The rows of ``values`` [rows, columns] as CSV text: every number ``%.17g`` (exact round
+    trip of a double), NaN as ``nan``, ``,`` between and ``\\n`` after each.
+
+    The text ``numpy.savetxt(fmt="%.17g", delimiter=",")`` writes (tests/unit/
+    test_export_tables.py), from one ``%`` per block of rows: about 10% faster.
+    """
+    rows, columns = values.shape
+    if rows == 0:
+        return ""
+    line = ",".join(["%.17g"] * columns) + "\n"
+    parts = []
+    for start in range(0, rows, CSV_BLOCK_ROWS):
+        block = values[start : start + CSV_BLOCK_ROWS]
+        parts.append((line * len(block)) % tuple(block.ravel().tolist()))
+    return "".join(parts)
+
+
 def write_csv(result: RunResult, path: str | os.PathLike[str]) -> Path:
     """Write ``results.csv``: all time histories at full rate, header ``"name [unit]"``.
 
     Floats are written with 17 significant digits (exact round trip of a double); NaN is
-    written as ``nan``. numpy's writer: about twice as fast as pandas' here (benchmarks/).
+    written as ``nan`` (:func:`csv_rows`).
     """
     target = Path(path)
     th = result.time_histories
     headers = [column_header(str(c), result.units) for c in th.columns]
+    text = ",".join(headers) + "\n" + csv_rows(th.to_numpy(dtype=float))
     with atomic_path(target) as tmp:
-        np.savetxt(
-            tmp,
-            th.to_numpy(dtype=float),
-            fmt="%.17g",
-            delimiter=",",
-            header=",".join(headers),
-            comments="",
-        )
+        tmp.write_bytes(text.encode("utf-8"))
     return target
 
 

@@ -6,6 +6,7 @@ linear ramp) at 10 kHz for 1 s, so expected values are known without running a s
 
 from __future__ import annotations
 
+import io
 import json
 import os
 from pathlib import Path
@@ -412,3 +413,19 @@ def test_unwritable_location_is_export_error(result: RunResult, tmp_path: Path) 
     blocker.write_text("x")  # a file where a parent folder should be
     with pytest.raises(ExportError):
         write_csv(result, blocker / "sub" / CSV_FILE)
+
+
+@pytest.mark.parametrize("shape", [(0, 3), (1, 1), (999, 4), (2501, 7)])
+def test_csv_rows_are_numpys_savetxt_text(shape: tuple[int, int]) -> None:
+    # the blockwise writer must give exactly the bytes of numpy.savetxt(fmt="%.17g"): row
+    # counts below, at and across the block size, NaN, infinities, -0, subnormals, huge values
+    rng = np.random.default_rng(7)
+    values = rng.normal(0.0, 1.0, shape) * 10.0 ** rng.integers(-310, 308, shape)
+    if values.size:
+        flat = values.reshape(-1)
+        flat[:: max(1, flat.size // 5)] = np.nan
+        flat[1::97] = np.inf
+        flat[2::89] = -0.0
+    reference = io.BytesIO()
+    np.savetxt(reference, values, fmt="%.17g", delimiter=",")
+    assert tables.csv_rows(values).encode() == reference.getvalue()
