@@ -280,6 +280,11 @@ def nkm(
 # --------------------------------------------------------------------------------------
 
 
+# a time grid whose steps differ by at most this fraction of their mean is uniform for hic():
+# np.arange / linspace grids at 10 kHz over seconds differ by ~1e-12 (rounding of t)
+UNIFORM_SPREAD = 1e-9
+
+
 class HicResult(NamedTuple):
     """HIC (dimensionless, acceleration in g, time in s) and its window t1..t2 [s]."""
 
@@ -321,6 +326,22 @@ def hic(
     reach = np.searchsorted(t, t + limit, side="right") - 1 - np.arange(t.size)
     lag_max = int(reach.max())
     best, best_i, best_k = 0.0, -1, 0
+    steps = np.diff(t)
+    if np.ptp(steps) <= UNIFORM_SPREAD * steps.mean():
+        # A uniform grid: every window of a lag lasts as long, so HIC = area^2.5 / d^1.5 is
+        # largest where the area is (one argmax per lag instead of a power of every window).
+        # The windows' durations differ by rounding only (< UNIFORM_SPREAD): HIC to 1.5x that.
+        for lag in range(1, lag_max + 1):
+            area = integral[lag:] - integral[:-lag]
+            i = int(np.argmax(area))
+            duration = t[i + lag] - t[i]
+            if area[i] > 0.0 and duration <= limit:
+                value = float(duration * (area[i] / duration) ** 2.5)
+                if value > best:
+                    best, best_i, best_k = value, i, lag
+        if best_i < 0:
+            return HicResult(0.0, float("nan"), float("nan"))
+        return HicResult(best, float(t[best_i]), float(t[best_i + best_k]))
     for lag in range(1, lag_max + 1):
         duration = t[lag:] - t[:-lag]
         area = integral[lag:] - integral[:-lag]

@@ -88,6 +88,26 @@ def test_hic_grid_search_equals_brute_force_over_all_pairs():
     assert got.value == pytest.approx(best, rel=1e-10)
 
 
+@pytest.mark.parametrize("seed", [2, 3, 4])
+def test_hic_on_a_uniform_grid_equals_brute_force_over_all_pairs(seed):
+    # the uniform-grid path (one argmax of the area per window length) against every pair
+    rng = np.random.default_rng(seed)
+    t = 0.2 + np.arange(120) * 0.5e-3  # uniform, not starting at 0
+    a = np.abs(rng.normal(40.0, 25.0, t.size)) * G0
+    got = hic(t, a, max_window=0.015)
+    best, window = 0.0, None
+    for i in range(t.size):
+        for j in range(i + 1, t.size):
+            d = t[j] - t[i]
+            if d <= 0.015 * (1 + 1e-9):
+                mean = np.trapezoid(a[i : j + 1], t[i : j + 1]) / d / G0
+                if d * mean**2.5 > best:
+                    best, window = d * mean**2.5, (t[i], t[j])
+    # the durations of one window length differ by rounding (~1e-13 here): HIC to 1e-10
+    assert got.value == pytest.approx(best, rel=1e-10)
+    assert (got.t1, got.t2) == window
+
+
 def test_hic36_is_at_least_hic15():
     t = grid(0.2)
     a = G0 * (60 * np.exp(-(((t - 0.05) / 0.01) ** 2)) + 25 * np.exp(-(((t - 0.09) / 0.02) ** 2)))
