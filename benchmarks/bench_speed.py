@@ -253,6 +253,7 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
             old = med(rows[f"{key} before"])
             line += f" {old:9.3f} {old / peer:7.2f}"
         print(line)
+    section_floor(repeat, tmp, peer, peer_cpu)
     print(
         f"\nhead peak: crashlab {crash_peak:.2f} m/s^2, peer {peer_peak:.2f} m/s^2 "
         f"({100 * (crash_peak / peer_peak - 1):+.2f}%)"
@@ -262,6 +263,49 @@ def section_speed(repeat: int, tmp: Path, before: Path | None) -> None:
         + ", ".join(
             f"{k} {stats[k]}" for k in stats if k.startswith(("newton", "current", "contact"))
         )
+    )
+
+
+FLOOR_IMPORTS = (
+    ("interpreter start (python -c pass)", "pass"),
+    ("+ numpy and pandas (RunResult's tables)", "import numpy, pandas"),
+    ("+ typer (the CLI; it imports pydantic)", "import numpy, pandas, typer"),
+    ("+ exudyn", "import numpy, pandas, typer, exudyn"),
+)
+
+
+def section_floor(repeat: int, tmp: Path, peer: float, peer_cpu: float) -> None:
+    """What any ``crashlab run`` that writes these files pays whatever crashlab does: the
+    interpreter and the libraries it cannot run without, and the CPU of formatting the CSV's
+    text (%.17g for every sample, 13.6 MB for rear_33kmh), as ratios to the peer's solve."""
+    print(
+        "\nfloor: a run's unavoidable parts (fresh interpreters, cumulative, wall; medians of "
+        f"{repeat})"
+    )
+    walls = []
+    for label, code in FLOOR_IMPORTS:
+        times = []
+        for _ in range(repeat):
+            start = time.perf_counter()
+            subprocess.run([sys.executable, "-c", code], check=True, cwd=tmp)
+            times.append(time.perf_counter() - start)
+        walls.append(med(times))
+        print(f"  {label:44s} {walls[-1]:7.3f} s {walls[-1] / peer:6.2f}")
+    from crashlab.export import tables
+    from crashlab.pipeline import simulate
+    from crashlab.scenario import load_scenario
+
+    values = simulate(load_scenario(SCENARIO)).time_histories.to_numpy(dtype=float)
+    cpus = []
+    for _ in range(repeat):
+        cpu = time.process_time()
+        tables.csv_rows(values)
+        cpus.append(time.process_time() - cpu)
+    csv = med(cpus)
+    print(f"  {'CSV text of the run, CPU (in-process)':44s} {csv:7.3f} s {csv / peer_cpu:6.2f}")
+    print(
+        f"  {'sum: the floor of a whole run':44s} {walls[-1] + csv:7.3f} s "
+        f"{(walls[-1] + csv) / peer:6.2f}  (target of the whole run: 1.00)"
     )
 
 
