@@ -66,3 +66,30 @@ def test_wait_without_submit_is_an_error():
             worker.wait()
     finally:
         worker.close()
+
+
+def _folder_bytes(folder: Path) -> dict[str, bytes]:
+    return {
+        str(p.relative_to(folder)): p.read_bytes()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file() and p.name not in ("run.json", "results.xlsx")
+    }
+
+
+def test_export_process_writes_what_the_serial_export_writes(result, tmp_path, monkeypatch):
+    # the spreadsheet and the ISO-MME test from the forked worker against the same writers run
+    # in-process (CRASHLAB_SERIAL_EXPORT=1): the same files, byte for byte (run.json differs
+    # in its wall times, the workbook in its creation time stamp: its sheets are compared)
+    import pandas as pd
+
+    from crashlab.export import write_results
+
+    forked = write_results(result, tmp_path / "forked", plots_enabled=False)
+    monkeypatch.setenv("CRASHLAB_SERIAL_EXPORT", "1")
+    serial = write_results(result, tmp_path / "serial", plots_enabled=False)
+    assert list(forked) == list(serial)  # the same files in the same order
+    assert _folder_bytes(tmp_path / "forked") == _folder_bytes(tmp_path / "serial")
+    sheets = [pd.read_excel(f["results.xlsx"], sheet_name=None) for f in (forked, serial)]
+    assert sheets[0].keys() == sheets[1].keys()
+    for name in ("time_history", "summary", "parameters"):
+        pd.testing.assert_frame_equal(sheets[0][name], sheets[1][name])
