@@ -19,6 +19,13 @@ The formulas are the connectors' own, so the equations are unchanged:
   centre: its force function gets the wheel centre's position and velocity and returns the
   connector force f; the wheel gets -f.
 
+The residual is called about 3000 times per solve, so its Python code is generated once per
+model (:class:`_Writer`): straight-line float arithmetic over local variables, the trees'
+constants (joint offsets, rotations, anchor points) written in, only the links some anchor
+needs, a constant 0 or 1 folded away (a vehicle's base frame, an unrotated slider), every
+anchor point computed once. The generated code does the same float operations in the same
+order as the loops it replaced (the golden run is unchanged to the bit); ``source`` holds it.
+
 After the solve :meth:`ForceElements.record` turns the stored coordinates into the same
 arrays the connectors' sensors gave (force and length, or force and displacement vectors), so
 the signals are computed as before.
@@ -26,9 +33,10 @@ the signals are computed as before.
 
 from __future__ import annotations
 
+import linecache
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import exudyn as exu
 import exudyn.itemInterface as eii
@@ -78,19 +86,8 @@ class RoadElement:
     force: RoadForce
 
 
-@dataclass
-class _TreeSpec:
-    """A tree's constant data in plain floats, for the residual."""
-
-    start: int  # index of its first coordinate in the object's coordinate vector
-    base: tuple[float, float]
-    parent: list[int]
-    joint: list[int]
-    offset: list[tuple[float, float]]
-    rotation: list[float]
-    chain: list[list[int]]  # each link's ancestors, itself first
-    # per link, its ancestors (itself first) as (coordinate index, link, revolute?)
-    columns: list[list[tuple[int, int, bool]]] = field(default_factory=list)
+Value = float | str  # a constant, or the name or expression of a float in the generated code
+_Frame = dict[str, Value]  # one link's frame in the generated code (see _Writer.link)
 
 
 def _joint_code(joint: exu.JointType) -> int:
@@ -103,6 +100,244 @@ def _joint_code(joint: exu.JointType) -> int:
     raise ValueError(f"joint type {joint} is not planar")
 
 
+def _text(v: Value) -> str:
+    return repr(v) if isinstance(v, float) else v
+
+
+def _add(a: Value, b: Value) -> Value:
+    if isinstance(a, float) and isinstance(b, float):
+        return a + b
+    if b == 0.0:  # exact: x + 0.0 is x
+        return a
+    if a == 0.0:
+        return b
+    return f"({_text(a)} + {_text(b)})"
+
+
+def _sub(a: Value, b: Value) -> Value:
+    if isinstance(a, float) and isinstance(b, float):
+        return a - b
+    if b == 0.0:
+        return a
+    return f"({_text(a)} - {_text(b)})"
+
+
+def _neg(a: Value) -> Value:
+    return -a if isinstance(a, float) else f"(-{a})"
+
+
+def _mul(a: Value, b: Value) -> Value:
+    if isinstance(a, float) and isinstance(b, float):
+        return a * b
+    # 0 x is 0 and 1 x is x for every finite x; a NaN state gives no force either way (the
+    # elements skip it), so folding them changes no result
+    if a == 0.0 or b == 0.0:
+        return 0.0
+    if a == 1.0:
+        return b
+    if b == 1.0:
+        return a
+    return f"{_text(a)} * {_text(b)}"
+
+
+class _Writer:
+    """Writes the Python source of one function over the trees' coordinates: the link frames
+    and anchor points it needs, mirroring the connectors' formulas (see the module doc)."""
+
+    def __init__(self, plan: dict[str, tuple], velocities: bool):
+        self.plan = plan  # tree -> (tree number, base (x, y), per link (parent, joint, ...))
+        self.velocities = velocities
+        self.lines: list[str] = []
+        self.depth = 1
+        self._frames: dict[tuple[str, int], _Frame] = {}
+        self._points: dict[Anchor, tuple[Value, Value, Value, Value]] = {}
+        self.coordinates: set[int] = set()  # the coordinates the code reads
+        self.forces: set[int] = set()  # the generalized forces it writes (g*)
+
+    def line(self, text: str) -> None:
+        self.lines.append("    " * self.depth + text)
+
+    def let(self, name: str, value: Value) -> Value:
+        """``value`` as a local variable ``name`` (a constant or a name stays itself)."""
+        if isinstance(value, float) or value.isidentifier():
+            return value
+        self.line(f"{name} = {value}")
+        return name
+
+    def link(self, tree: str, i: int) -> _Frame:
+        """Link ``i``'s joint frame: origin x, y, angle a, its cosine c and sine s, origin
+        velocity vx, vy, angular velocity w, prismatic axis ax, ay [m, rad, m/s, rad/s]."""
+        key = (tree, i)
+        if key in self._frames:
+            return self._frames[key]
+        number, (bx, by), links = self.plan[tree]
+        parent, joint, jx, jy, rotation, k = links[i]
+        if parent < 0:
+            p: _Frame = {"x": bx, "y": by, "a": 0.0, "c": 1.0, "s": 0.0}
+            p.update(vx=0.0, vy=0.0, w=0.0)
+        else:
+            p = self.link(tree, parent)
+        name = f"{number}_{i}"
+        self.coordinates.add(k)
+        qi, qdi = f"q{k}", f"qd{k}"
+        rx = self.let(f"rx{name}", _sub(_mul(p["c"], jx), _mul(p["s"], jy)))
+        ry = self.let(f"ry{name}", _add(_mul(p["s"], jx), _mul(p["c"], jy)))
+        x, y = _add(p["x"], rx), _add(p["y"], ry)
+        a = _add(p["a"], rotation)
+        f: _Frame = {}
+        if joint == REVOLUTE:
+            a = self.let(f"a{name}", _add(a, qi))
+            c, s = self.let(f"c{name}", f"cos({a})"), self.let(f"s{name}", f"sin({a})")
+        else:
+            if rotation == 0.0:
+                c, s = p["c"], p["s"]
+            elif isinstance(a, float):
+                c, s = math.cos(a), math.sin(a)
+            else:
+                a = self.let(f"a{name}", a)
+                c, s = self.let(f"c{name}", f"cos({a})"), self.let(f"s{name}", f"sin({a})")
+            axx, axy = (c, s) if joint == PRISMATIC_X else (_neg(s), c)
+            f["ax"], f["ay"] = axx, axy
+            x = _add(x, _mul(qi, axx))
+            y = _add(y, _mul(qi, axy))
+        f.update(x=self.let(f"x{name}", x), y=self.let(f"y{name}", y), a=a, c=c, s=s)
+        if self.velocities:
+            pw = p["w"]
+            ux = _sub(p["vx"], _mul(pw, ry))
+            uy = _add(p["vy"], _mul(pw, rx))
+            if joint == REVOLUTE:
+                w = _add(pw, qdi)
+            else:
+                # the slider's own motion, plus its frame's rotation carrying the offset
+                ux = _add(ux, _sub(_mul(qdi, f["ax"]), _mul(_mul(pw, f["ay"]), qi)))
+                uy = _add(uy, _add(_mul(qdi, f["ay"]), _mul(_mul(pw, f["ax"]), qi)))
+                w = pw
+            f["vx"], f["vy"] = self.let(f"vx{name}", ux), self.let(f"vy{name}", uy)
+            f["w"] = self.let(f"w{name}", w)
+        self._frames[key] = f
+        return f
+
+    def point(self, anchor: Anchor, name: str | None = None) -> tuple[Value, ...]:
+        """Position x, y of an anchor and its lever rx, ry from the link origin [m]; computed
+        once (unless ``name`` is given: then anew, as locals ``name``x, ...)."""
+        if name is None and anchor in self._points:
+            return self._points[anchor]
+        f = self.link(anchor.tree, anchor.link)
+        lx, ly = (float(v) for v in anchor.local)
+        tag = name if name is not None else f"p{len(self._points)}"
+        rx = self.let(f"{tag}rx", _sub(_mul(f["c"], lx), _mul(f["s"], ly)))
+        ry = self.let(f"{tag}ry", _add(_mul(f["s"], lx), _mul(f["c"], ly)))
+        out = (self.let(f"{tag}x", _add(f["x"], rx)), self.let(f"{tag}y", _add(f["y"], ry)), rx, ry)
+        if name is None:
+            self._points[anchor] = out
+        return out
+
+    def velocity(self, anchor: Anchor, tag: str) -> tuple[Value, Value]:
+        """The anchor's velocity [m/s] as locals ``tag``x, ``tag``y."""
+        f = self.link(anchor.tree, anchor.link)
+        _, _, rx, ry = self.point(anchor)
+        w = f["w"]
+        return (
+            self.let(f"{tag}x", _sub(f["vx"], _mul(w, ry))),
+            self.let(f"{tag}y", _add(f["vy"], _mul(w, rx))),
+        )
+
+    def apply(self, anchor: Anchor, point: tuple[Value, ...], fx: str, fy: str, sign: str) -> None:
+        """Generalized forces of the force ``sign`` (fx, fy) [N] at the anchor's ``point``:
+        the point Jacobian's columns are the prismatic axes and ez x (p - joint origin)."""
+        x, y = point[:2]
+        tree = anchor.tree
+        links = self.plan[tree][2]
+        j = anchor.link
+        while j >= 0:
+            f = self.link(tree, j)
+            k = links[j][5]
+            if links[j][1] == REVOLUTE:
+                term = _sub(_mul(fy, _sub(x, f["x"])), _mul(fx, _sub(y, f["y"])))
+            else:
+                term = _add(_mul(fx, f["ax"]), _mul(fy, f["ay"]))
+            if term != 0.0:
+                self.line(f"g{k} {sign}= {_text(term)}")
+                self.forces.add(k)
+            j = links[j][0]
+
+
+def _spring_code(w: _Writer, e: SpringElement, n: int, forces: bool) -> None:
+    """An element's code: its generalized forces added to g* (``forces``), else its tension
+    as T{n} (0 unless it acts)."""
+    x0, y0, _, _ = w.point(e.far)
+    x1, y1, _, _ = w.point(e.point)
+    w.line(f"# {e.name}")
+    if not forces:
+        w.line(f"T{n} = 0.0")
+    w.line(f"dx{n} = {_text(_sub(x1, x0))}")
+    w.line(f"dy{n} = {_text(_sub(y1, y0))}")
+    w.line(f"L{n} = sqrt(dx{n} * dx{n} + dy{n} * dy{n})")
+    w.line(f"d{n} = L{n} - {e.reference!r}")
+    # a contact: no tension while L >= L0; a blown-up state (NaN) fails L > 0 (the solver
+    # reports it)
+    w.line(f"if d{n} < 0.0 and L{n} > 0.0:" if e.touching_only else f"if L{n} > 0.0:")
+    depth = w.depth
+    w.depth += 1
+    w.line(f"nx{n} = dx{n} / L{n}")
+    w.line(f"ny{n} = dy{n} / L{n}")
+    if e.patch is not None:
+        # the static settle: the occupant rests on its patches at design, but Newton's
+        # iterates may stray off them; the unbounded plane brings them back (measured: the
+        # sleds' settle went to a head 34 m below the car with the patches on)
+        foot, low, high = e.patch
+        w.line("if not settling:")
+        w.depth += 1
+        fx, fy, _, _ = w.point(foot, f"f{n}")
+        w.line(f"slide{n} = {_text(_sub(x1, fx))} * -ny{n} + {_text(_sub(y1, fy))} * nx{n}")
+        w.line(f"on{n} = {float(low)!r} <= slide{n} <= {float(high)!r}")
+        w.depth -= 1
+        w.line(f"if settling or on{n}:")
+        w.depth += 1
+    u0x, u0y = w.velocity(e.far, f"u{n}_0")
+    u1x, u1y = w.velocity(e.point, f"u{n}_1")
+    w.line(f"rate{n} = {_text(_sub(u1x, u0x))} * nx{n} + {_text(_sub(u1y, u0y))} * ny{n}")
+    w.line(f"T{n} = tension{n}(d{n}, rate{n})")
+    if forces:
+        w.line(f"if T{n} != 0.0:")
+        w.depth += 1
+        w.line(f"tx{n} = T{n} * nx{n}")
+        w.line(f"ty{n} = T{n} * ny{n}")
+        w.apply(e.point, w.point(e.point), f"tx{n}", f"ty{n}", "-")  # -T n on the point
+        w.apply(e.far, w.point(e.far), f"tx{n}", f"ty{n}", "+")
+    w.depth = depth
+
+
+def _road_code(w: _Writer, r: RoadElement, n: int) -> None:
+    point = w.point(r.wheel)
+    w.line(f"# {r.name}")
+    ux, uy = w.velocity(r.wheel, f"v{n}_")
+    w.line(f"fx{n}, fy{n} = road{n}(t, {_text(point[0])}, {_text(point[1])}, {ux}, {uy})")
+    w.line(f"if fx{n} != 0.0 or fy{n} != 0.0:")
+    w.depth += 1
+    w.apply(r.wheel, point, f"fx{n}", f"fy{n}", "-")  # the wheel gets -f
+    w.depth -= 1
+
+
+def _compiled(source: str, name: str, namespace: dict) -> Callable:
+    """The function ``name`` that ``source`` defines (its lines shown in tracebacks)."""
+    filename = f"<crashlab.model.forces: {name} {id(source):x}>"
+    linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
+    scope = {"sqrt": math.sqrt, "cos": math.cos, "sin": math.sin, "hypot": math.hypot}
+    scope.update(namespace)
+    exec(compile(source, filename, "exec"), scope)
+    return scope[name]
+
+
+def _unpack(w: _Writer, size: int, velocities: bool) -> list[str]:
+    """The function's first lines: its coordinates (Exudyn passes lists) as locals."""
+    names = [f"q{k}" if k in w.coordinates else "_" for k in range(size)]
+    lines = [f"    {', '.join(names)}, = q"]
+    if velocities:
+        lines.append(f"    {', '.join(n.replace('q', 'qd') for n in names)}, = q_t")
+    return lines
+
+
 class ForceElements:
     """The model's spring and road elements and the Exudyn object that applies them."""
 
@@ -112,9 +347,11 @@ class ForceElements:
         self.roads: list[RoadElement] = []
         self.settling_key = settling_key
         self.object_number: int | None = None
-        self._specs: dict[str, _TreeSpec] = {}
-        self._plan: list = []
+        self._plan: dict[str, tuple] = {}
         self.size = 0
+        self.source = ""  # the generated force function's Python code
+        self._lengths: dict[str, Callable] = {}
+        self._state: Callable | None = None
 
     @property
     def names(self) -> list[str]:
@@ -131,131 +368,75 @@ class ForceElements:
         """One ObjectGenericODE2 over every tree node (in the trees' order) whose force user
         function returns all elements' generalized forces; nothing when there are none."""
         start = 0
-        for name, tree in self.trees.items():
+        for number, (name, tree) in enumerate(self.trees.items()):
             links = tree.links
-            chains = []
-            for i in range(len(links)):
-                chain, j = [], i
-                while j >= 0:
-                    chain.append(j)
-                    j = links[j].parent
-                chains.append(chain)
-            self._specs[name] = _TreeSpec(
-                start=start,
-                base=(float(tree.base[0]), float(tree.base[1])),
-                parent=[link.parent for link in links],
-                joint=[_joint_code(link.joint) for link in links],
-                offset=[tuple(float(v) for v in tree.joint_offset(i)) for i in range(len(links))],
-                rotation=[float(link.rotation) for link in links],
-                chain=chains,
-                columns=[
-                    [(start + j, j, links[j].joint == exu.JointType.RevoluteZ) for j in chain]
-                    for chain in chains
+            # per link: parent, joint, joint offset x, y [m], rotation [rad], coordinate
+            self._plan[name] = (
+                number,
+                (float(tree.base[0]), float(tree.base[1])),
+                [
+                    (
+                        link.parent,
+                        _joint_code(link.joint),
+                        *(float(v) for v in tree.joint_offset(i)),
+                        float(link.rotation),
+                        start + i,
+                    )
+                    for i, link in enumerate(links)
                 ],
             )
             start += len(links)
         self.size = start
-        # per tree: (name, base, per link (parent, joint, offset x, y, rotation, coordinate))
-        self._plan = [
-            (
-                name,
-                spec.base,
-                [
-                    (
-                        spec.parent[i],
-                        spec.joint[i],
-                        *spec.offset[i],
-                        spec.rotation[i],
-                        spec.start + i,
-                    )
-                    for i in range(len(spec.parent))
-                ],
-            )
-            for name, spec in self._specs.items()
-        ]
         if not self.springs and not self.roads:
             return
+        force = self.force_function()
         self.object_number = mbs.AddObject(
             eii.ObjectGenericODE2(
                 name="force_elements",
                 nodeNumbers=[tree_nodes[name] for name in self.trees],
-                forceUserFunction=self._user_function(),
+                forceUserFunction=force,
                 visualization=eii.VObjectGenericODE2(show=False),
             )
         )
 
-    def _user_function(self):
-        specs = self._specs
-        springs, roads = self.springs, self.roads
-        size = self.size
-        key = self.settling_key
-        frames = self._frames
+    def force_function(
+        self, springs: list[SpringElement] | None = None, roads: list[RoadElement] | None = None
+    ) -> Callable:
+        """The generated force user function ``force(mbs, t, item, q, q_t)`` -> generalized
+        forces [N, N*m] of the given elements (default: all; its code in ``source``)."""
+        springs = self.springs if springs is None else springs
+        roads = self.roads if roads is None else roads
+        w = _Writer(self._plan, velocities=True)
+        if any(e.patch is not None for e in springs):
+            w.line(f"settling = mbs.variables.get({self.settling_key!r}, False)")
+        namespace: dict = {}
+        for n, e in enumerate(springs):
+            _spring_code(w, e, n, forces=True)
+            namespace[f"tension{n}"] = e.tension
+        for n, r in enumerate(roads):
+            _road_code(w, r, n)
+            namespace[f"road{n}"] = r.force
+        header = ["def force(mbs, t, item, q, q_t):", *_unpack(w, self.size, True)]
+        if w.forces:
+            header.append(f"    {' = '.join(f'g{k}' for k in sorted(w.forces))} = 0.0")
+        result = ", ".join(f"g{k}" if k in w.forces else "0.0" for k in range(self.size))
+        source = "\n".join([*header, *w.lines, f"    return [{result}]", ""])
+        if springs is self.springs and roads is self.roads:
+            self.source = source
+        return _compiled(source, "force", namespace)
 
-        def force(mbs, t, item, q, q_t):
-            out = [0.0] * size
-            fr = frames(q, q_t)
-            settling = mbs.variables.get(key, False)
-            for e in springs:
-                _spring(e, fr, specs, out, settling)
-            for r in roads:
-                _road(r, t, fr, specs, out)
-            return out
-
-        return force
-
-    def _frames(
-        self, q, q_t, only: frozenset[str] | None = None
-    ) -> dict[str, tuple[list[float], ...]]:
-        """Per tree (those in ``only``, else all): link origin x, y, angle cosine, sine, origin
-        velocity x, y, angular velocity, and each link's joint axis (x, y) (prismatic) in the
-        model frame."""
-        q = q.tolist() if hasattr(q, "tolist") else list(q)  # plain floats: faster below
-        q_t = q_t.tolist() if hasattr(q_t, "tolist") else list(q_t)
-        cos, sin = math.cos, math.sin
-        out = {}
-        for name, (bx, by), links in self._plan:
-            if only is not None and name not in only:
-                continue
-            n = len(links)
-            ox, oy, cs, sn = [0.0] * n, [0.0] * n, [1.0] * n, [0.0] * n
-            vx, vy, w, ax, ay = [0.0] * n, [0.0] * n, [0.0] * n, [0.0] * n, [0.0] * n
-            angle = [0.0] * n
-            for i, (p, joint, jx, jy, rotation, k) in enumerate(links):
-                if p < 0:
-                    px, py, pa, pc, ps, pvx, pvy, pw = bx, by, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0
-                else:
-                    px, py, pa, pc, ps = ox[p], oy[p], angle[p], cs[p], sn[p]
-                    pvx, pvy, pw = vx[p], vy[p], w[p]
-                rx = pc * jx - ps * jy
-                ry = ps * jx + pc * jy
-                x, y = px + rx, py + ry
-                ux, uy = pvx - pw * ry, pvy + pw * rx
-                a = pa + rotation
-                qi, qdi = q[k], q_t[k]
-                if joint == REVOLUTE:
-                    a += qi
-                    c, s = cos(a), sin(a)
-                    wi = pw + qdi
-                else:
-                    if a == pa:
-                        c, s = pc, ps
-                    else:
-                        c, s = cos(a), sin(a)
-                    if joint == PRISMATIC_X:
-                        axx, axy = c, s
-                    else:
-                        axx, axy = -s, c
-                    ax[i], ay[i] = axx, axy
-                    x += qi * axx
-                    y += qi * axy
-                    # the slider's own motion, plus its frame's rotation carrying the offset
-                    ux += qdi * axx - pw * axy * qi
-                    uy += qdi * axy + pw * axx * qi
-                    wi = pw
-                ox[i], oy[i], angle[i], cs[i], sn[i] = x, y, a, c, s
-                vx[i], vy[i], w[i] = ux, uy, wi
-            out[name] = (ox, oy, cs, sn, vx, vy, w, ax, ay)
-        return out
+    def points_function(self, anchors: list[Anchor]) -> Callable:
+        """A generated ``points(q, q_t)`` -> per anchor (x, y [m], vx, vy [m/s]), model frame
+        (the force function's own kinematics: for tests)."""
+        w = _Writer(self._plan, velocities=True)
+        out = []
+        for n, a in enumerate(anchors):
+            x, y, _, _ = w.point(a)
+            vx, vy = w.velocity(a, f"u{n}_")
+            out.append(f"({_text(x)}, {_text(y)}, {vx}, {vy})")
+        header = ["def points(q, q_t):", *_unpack(w, self.size, True)]
+        source = "\n".join([*header, *w.lines, f"    return [{', '.join(out)}]", ""])
+        return _compiled(source, "points", {})
 
     # ---- after the solve ------------------------------------------------------------------
     def record(self, sensors: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -328,95 +509,40 @@ class ForceElements:
 
     def length(self, mbs: exu.MainSystem, name: str) -> float:
         """Spring element ``name``'s length L [m] at the system's current state."""
-        e = next(e for e in self.springs if e.name == name)
+        if name not in self._lengths:
+            # called after every step (the touch-down event): its two points only, and
+            # velocities are not needed for a length
+            e = next(e for e in self.springs if e.name == name)
+            w = _Writer(self._plan, velocities=False)
+            x0, y0, _, _ = w.point(e.far)
+            x1, y1, _, _ = w.point(e.point)
+            body = f"    return hypot({_text(_sub(x1, x0))}, {_text(_sub(y1, y0))})"
+            source = "\n".join(["def length(q):", *_unpack(w, self.size, False), *w.lines, body])
+            self._lengths[name] = _compiled(source + "\n", "length", {})
         q = mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current)
-        # called after every step (the touch-down event): only the element's two trees, and
-        # velocities are not needed for a length
-        fr = self._frames(q, q, frozenset((e.far.tree, e.point.tree)))
-        x0, y0, _, _ = _position(fr, e.far)
-        x1, y1, _, _ = _position(fr, e.point)
-        return math.hypot(x1 - x0, y1 - y0)
+        return self._lengths[name](q)
 
     def state(self, mbs: exu.MainSystem) -> dict[str, tuple[float, np.ndarray, np.ndarray]]:
         """Every spring element at the system's current state: (tension [N], far point,
         point [m, model frame])."""
+        if self._state is None:
+            w = _Writer(self._plan, velocities=True)
+            out = []
+            namespace: dict = {}
+            for n, e in enumerate(self.springs):
+                _spring_code(w, e, n, forces=False)
+                x0, y0, _, _ = w.point(e.far)
+                x1, y1, _, _ = w.point(e.point)
+                out.append(f"(T{n}, {_text(x0)}, {_text(y0)}, {_text(x1)}, {_text(y1)})")
+                namespace[f"tension{n}"] = e.tension
+            header = ["def state(settling, q, q_t):", *_unpack(w, self.size, True)]
+            source = "\n".join([*header, *w.lines, f"    return [{', '.join(out)}]", ""])
+            self._state = _compiled(source, "state", namespace)
         q = mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current)
         q_t = mbs.systemData.GetODE2Coordinates_t(exu.ConfigurationType.Current)
-        fr = self._frames(q, q_t)
         settling = mbs.variables.get(self.settling_key, False)
-        out = {}
-        for e in self.springs:
-            x0, y0, _, _ = _position(fr, e.far)
-            x1, y1, _, _ = _position(fr, e.point)
-            tension = _spring(e, fr, self._specs, None, settling)
-            out[e.name] = (tension, np.array([x0, y0]), np.array([x1, y1]))
-        return out
-
-
-def _position(fr, anchor: Anchor) -> tuple[float, float, float, float]:
-    """Position (x, y) of an anchor and its lever (rx, ry) from the link origin [m]."""
-    ox, oy, cs, sn = fr[anchor.tree][:4]
-    i = anchor.link
-    lx, ly = anchor.local
-    c, s = cs[i], sn[i]
-    rx, ry = c * lx - s * ly, s * lx + c * ly
-    return ox[i] + rx, oy[i] + ry, rx, ry
-
-
-def _velocity(fr, anchor: Anchor, rx: float, ry: float) -> tuple[float, float]:
-    f = fr[anchor.tree]
-    i = anchor.link
-    w = f[6][i]
-    return f[4][i] - w * ry, f[5][i] + w * rx
-
-
-def _apply(fr, specs, anchor: Anchor, x: float, y: float, fx: float, fy: float, out) -> None:
-    """Generalized forces of the force (fx, fy) [N] at (x, y) on the anchor's link: the
-    point Jacobian's columns are the prismatic axes and ez x (p - joint origin)."""
-    f = fr[anchor.tree]
-    ox, oy, ax, ay = f[0], f[1], f[7], f[8]
-    for k, j, revolute in specs[anchor.tree].columns[anchor.link]:
-        if revolute:
-            out[k] += fy * (x - ox[j]) - fx * (y - oy[j])
-        else:
-            out[k] += fx * ax[j] + fy * ay[j]
-
-
-def _spring(e: SpringElement, fr, specs, out, settling: bool) -> float:
-    """The element's tension [N]; its generalized forces added to ``out`` (unless None)."""
-    x0, y0, r0x, r0y = _position(fr, e.far)
-    x1, y1, r1x, r1y = _position(fr, e.point)
-    dx, dy = x1 - x0, y1 - y0
-    length = math.sqrt(dx * dx + dy * dy)
-    delta = length - e.reference
-    if e.touching_only and delta >= 0.0:
-        return 0.0
-    if not length > 0.0:  # a blown-up state (NaN): the solver reports it
-        return 0.0
-    nx, ny = dx / length, dy / length
-    if e.patch is not None and not settling:
-        # the static settle: the occupant rests on its patches at design, but Newton's
-        # iterates may stray off them; the unbounded plane brings them back (measured: the
-        # sleds' settle went to a head 34 m below the car with the patches on)
-        foot, low, high = e.patch
-        fx_, fy_, _, _ = _position(fr, foot)
-        slide = (x1 - fx_) * -ny + (y1 - fy_) * nx
-        if not low <= slide <= high:
-            return 0.0
-    u0x, u0y = _velocity(fr, e.far, r0x, r0y)
-    u1x, u1y = _velocity(fr, e.point, r1x, r1y)
-    rate = (u1x - u0x) * nx + (u1y - u0y) * ny
-    tension = e.tension(delta, rate)
-    if tension != 0.0 and out is not None:
-        fx, fy = tension * nx, tension * ny
-        _apply(fr, specs, e.point, x1, y1, -fx, -fy, out)
-        _apply(fr, specs, e.far, x0, y0, fx, fy, out)
-    return tension
-
-
-def _road(r: RoadElement, t: float, fr, specs, out) -> None:
-    x, y, rx, ry = _position(fr, r.wheel)
-    ux, uy = _velocity(fr, r.wheel, rx, ry)
-    fx, fy = r.force(t, x, y, ux, uy)
-    if fx != 0.0 or fy != 0.0:
-        _apply(fr, specs, r.wheel, x, y, -fx, -fy, out)
+        values = self._state(settling, q, q_t)
+        return {
+            e.name: (tension, np.array([x0, y0]), np.array([x1, y1]))
+            for e, (tension, x0, y0, x1, y1) in zip(self.springs, values, strict=True)
+        }

@@ -1,98 +1,172 @@
-"""The force elements' own tree kinematics (crashlab.model.forces) against Exudyn's.
+"""The force elements' generated code (crashlab.model.forces) against Exudyn's kinematics.
 
-Contacts, belts and the road are computed from the trees' coordinates in Python (issue 13),
-no longer through Exudyn's tree markers: their points must be where Exudyn's markers are, move
-as fast, and their generalized forces must be the transposed point Jacobian times the force.
+Contacts, belts and the road are computed from the trees' coordinates by Python code generated
+once per model (issue 13), no longer through Exudyn's tree markers: the generated points must be
+where Exudyn's markers are and move as fast, and the generated force function's generalized
+forces must be the transposed point Jacobian times each element's force, with a bounded
+contact acting only on its patch (unless the model settles) and a blown-up state giving none.
 """
 
 from __future__ import annotations
+
+import math
 
 import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
 import pytest
 
+from crashlab.model.assembly import SETTLING
 from crashlab.model.build import build_model
-from crashlab.model.forces import _position, _road, _spring, _velocity
 from crashlab.scenario import load_scenario
 
 SCENARIO = "scenarios/rear_33kmh.yaml"
+H = 1e-6  # [m, rad] central-difference step
 
 
 @pytest.fixture(scope="module")
 def model():
-    # the guided active headrest adds a prismatic link on a rotated frame (the headrest)
+    # the guided active headrest adds a prismatic link on a rotating frame (the headrest, on
+    # the backrest), which carries the head-headrest contact; the front wheels slide on a
+    # rotated frame
     return build_model(load_scenario(SCENARIO, ["headrest.mode=active"]))
 
 
-def _random_state(model, seed: int = 3) -> tuple[np.ndarray, np.ndarray]:
+@pytest.fixture(scope="module")
+def anchors(model) -> dict:
+    """Every anchor of the model's force elements (the patches' feet too), by a name."""
+    out = {}
+    for e in model.forces.springs:
+        out[f"{e.name}/far"], out[f"{e.name}/point"] = e.far, e.point
+        if e.patch is not None:
+            out[f"{e.name}/foot"] = e.patch[0]
+    for e in model.forces.roads:
+        out[f"{e.name}/wheel"] = e.wheel
+    return out
+
+
+def _random_state(model, seed: int = 3, scale: float = 1.0) -> tuple[list, list]:
+    """Coordinates and velocities as Exudyn passes them to the user function (lists)."""
     rng = np.random.default_rng(seed)
     n = model.forces.size
     # large angles and slides: a wrong sign or frame shows at first order, not hidden
-    return rng.uniform(-0.6, 0.6, n), rng.uniform(-3.0, 3.0, n)
+    q, q_t = rng.uniform(-0.6, 0.6, n) * scale, rng.uniform(-3.0, 3.0, n) * scale
+    return q.tolist(), q_t.tolist()
 
 
-def test_points_and_velocities_are_exudyns(model):
+def _forces(model, function, q, q_t, settling: bool, t: float = 0.0) -> np.ndarray:
+    model.mbs.variables[SETTLING] = settling
+    try:
+        return np.array(function(model.mbs, t, 0, q, q_t))
+    finally:
+        model.mbs.variables[SETTLING] = False
+
+
+def _point_jacobian(points, q: list, q_t: list, which: int) -> np.ndarray:
+    """d(position of anchor ``which``)/dq [2, n] by central differences of ``points``."""
+    n = len(q)
+    out = np.zeros((2, n))
+    for j in range(n):
+        plus, minus = list(q), list(q)
+        plus[j] += H
+        minus[j] -= H
+        a, b = points(plus, q_t)[which], points(minus, q_t)[which]
+        out[:, j] = [(a[0] - b[0]) / (2 * H), (a[1] - b[1]) / (2 * H)]
+    return out
+
+
+def test_generated_points_and_velocities_are_exudyns(model, anchors):
     mbs = model.mbs
-    anchors = {}
-    for e in model.forces.springs:
-        anchors[f"{e.name}/far"], anchors[f"{e.name}/point"] = e.far, e.point
-    for e in model.forces.roads:
-        anchors[f"{e.name}/wheel"] = e.wheel
-    markers = {
-        key: mbs.AddMarker(
+    markers = [
+        mbs.AddMarker(
             eii.MarkerKinematicTreeRigid(
                 objectNumber=model.tree_objects[a.tree],
                 linkNumber=a.link,
                 localPosition=[a.local[0], a.local[1], 0.0],
             )
         )
-        for key, a in anchors.items()
-    }
+        for a in anchors.values()
+    ]
     mbs.Assemble()
-    q, q_t = _random_state(model)
-    mbs.systemData.SetODE2Coordinates(q.tolist(), exu.ConfigurationType.Current)
-    mbs.systemData.SetODE2Coordinates_t(q_t.tolist(), exu.ConfigurationType.Current)
-    frames = model.forces._frames(q, q_t)
-    for key, a in anchors.items():
-        x, y, rx, ry = _position(frames, a)
-        vx, vy = _velocity(frames, a, rx, ry)
-        position = mbs.GetMarkerOutput(markers[key], exu.OutputVariableType.Position)
-        velocity = mbs.GetMarkerOutput(markers[key], exu.OutputVariableType.Velocity)
-        # 1e-12 m, m/s: both are the same few dozen float operations (roundoff only)
-        np.testing.assert_allclose([x, y], position[:2], rtol=0, atol=1e-12, err_msg=key)
-        np.testing.assert_allclose([vx, vy], velocity[:2], rtol=0, atol=1e-12, err_msg=key)
+    points = model.forces.points_function(list(anchors.values()))
+    for seed in (3, 4):
+        q, q_t = _random_state(model, seed)
+        mbs.systemData.SetODE2Coordinates(q, exu.ConfigurationType.Current)
+        mbs.systemData.SetODE2Coordinates_t(q_t, exu.ConfigurationType.Current)
+        for key, marker, (x, y, vx, vy) in zip(anchors, markers, points(q, q_t), strict=True):
+            position = mbs.GetMarkerOutput(marker, exu.OutputVariableType.Position)
+            velocity = mbs.GetMarkerOutput(marker, exu.OutputVariableType.Velocity)
+            # 1e-12 m, m/s: both are the same few dozen float operations (roundoff only)
+            np.testing.assert_allclose([x, y], position[:2], rtol=0, atol=1e-12, err_msg=key)
+            np.testing.assert_allclose([vx, vy], velocity[:2], rtol=0, atol=1e-12, err_msg=key)
+
+
+def _spring_expected(model, e, q, q_t) -> tuple[float, np.ndarray]:
+    """(tension [N], Q = J_point^T (-T n) + J_far^T (T n)) of spring element ``e`` from the
+    generated points (checked against Exudyn above) and its own law, J by central
+    differences."""
+    points = model.forces.points_function([e.far, e.point])
+    (x0, y0, u0x, u0y), (x1, y1, u1x, u1y) = points(q, q_t)
+    length = math.hypot(x1 - x0, y1 - y0)
+    n = np.array([x1 - x0, y1 - y0]) / length
+    rate = float(np.dot([u1x - u0x, u1y - u0y], n))
+    delta = length - e.reference
+    if e.touching_only and delta >= 0.0:
+        return 0.0, np.zeros(len(q))
+    tension = e.tension(delta, rate)
+    jacobians = [_point_jacobian(points, q, q_t, k) for k in (0, 1)]
+    return tension, tension * (n @ jacobians[0]) - tension * (n @ jacobians[1])
 
 
 def test_generalized_forces_are_the_transposed_jacobian(model):
-    """Q = J_point^T (-T n) + J_far^T (T n), J by central differences of the positions."""
+    """Each spring element's generated function (settling: patches unbounded) against
+    Q = J_point^T (-T n) + J_far^T (T n)."""
     forces = model.forces
     q, q_t = _random_state(model, seed=5)
-    frames = forces._frames(q, q_t)
     checked = 0
     for e in forces.springs:
-        out = [0.0] * forces.size
-        tension = _spring(e, frames, forces._specs, out, settling=True)
+        tension, expected = _spring_expected(model, e, q, q_t)
+        out = _forces(model, forces.force_function([e], []), q, q_t, settling=True)
         if tension == 0.0:
+            assert not np.any(out), e.name
             continue
-        x0, y0, _, _ = _position(frames, e.far)
-        x1, y1, _, _ = _position(frames, e.point)
-        n = np.array([x1 - x0, y1 - y0]) / np.hypot(x1 - x0, y1 - y0)
-        expected = np.zeros(forces.size)
-        h = 1e-6
-        for j in range(forces.size):
-            dq = np.zeros(forces.size)
-            dq[j] = h
-            plus, minus = forces._frames(q + dq, q_t), forces._frames(q - dq, q_t)
-            for anchor, sign in ((e.point, -1.0), (e.far, 1.0)):
-                dp = np.subtract(_position(plus, anchor)[:2], _position(minus, anchor)[:2])
-                expected[j] += sign * tension * float(n @ dp) / (2 * h)
         # central differences of smooth trigonometry: error ~h^2 = 1e-12 relative, the
         # rounding of the quotient ~1e-16 / 1e-6 = 1e-10 relative; 1e-6 of the largest term
         scale = np.max(np.abs(expected))
         np.testing.assert_allclose(out, expected, rtol=0, atol=1e-6 * scale, err_msg=e.name)
         checked += 1
     assert checked >= 5  # the random state presses most contacts in
+
+
+def test_a_bounded_contact_acts_on_its_patch_only(model):
+    """Off its patch a pressed bounded contact gives no force, except while the model
+    settles; on it, the same force either way (random states until both cases are seen)."""
+    forces = model.forces
+    seen = {"on": 0, "off": 0}
+    for seed in range(40):
+        q, q_t = _random_state(model, seed)
+        for e in (e for e in forces.springs if e.patch is not None):
+            foot, low, high = e.patch
+            (x0, y0, *_), (x1, y1, *_), (fx, fy, *_) = forces.points_function(
+                [e.far, e.point, foot]
+            )(q, q_t)
+            length = math.hypot(x1 - x0, y1 - y0)
+            if length >= e.reference:
+                continue  # not pressed in
+            nx, ny = (x1 - x0) / length, (y1 - y0) / length
+            slide = (x1 - fx) * -ny + (y1 - fy) * nx  # along the tangent (normal +90 deg)
+            function = forces.force_function([e], [])
+            settling = _forces(model, function, q, q_t, settling=True)
+            impact = _forces(model, function, q, q_t, settling=False)
+            if not np.any(settling):
+                continue  # pressed in, but pulled out fast enough that Eq. 14 gives 0
+            on = low <= slide <= high
+            seen["on" if on else "off"] += 1
+            if on:
+                assert np.array_equal(impact, settling), e.name
+            else:
+                assert not np.any(impact), e.name
+    assert seen["on"] >= 3 and seen["off"] >= 3, seen
 
 
 def test_road_generalized_forces_are_the_transposed_jacobian(model):
@@ -102,27 +176,20 @@ def test_road_generalized_forces_are_the_transposed_jacobian(model):
     forces = model.forces
     wheels, braked = set(), False
     for seed in range(20):  # random states: some press each wheel into the road
-        q, q_t = _random_state(model, seed=seed)
-        q, q_t = 0.05 * q, 0.2 * q_t  # near the design state, where the wheels touch the road
-        frames = forces._frames(q, q_t)
+        # near the design state, where the wheels touch the road
+        q, q_t = _random_state(model, seed=seed, scale=0.05)
+        q_t = (np.array(q_t) * 4.0).tolist()  # 0.2 of the random velocities
         # the road pushes up; at 0.5 s the striker brakes (base.yaml: from 0.25 s), which
         # gives its wheels a horizontal force too
         for r, t in ((r, t) for r in forces.roads for t in (0.0, 0.5)):
-            out = [0.0] * forces.size
-            _road(r, t, frames, forces._specs, out)
-            x, y, rx, ry = _position(frames, r.wheel)
-            fx, fy = r.force(t, x, y, *_velocity(frames, r.wheel, rx, ry))
+            out = _forces(model, forces.force_function([], [r]), q, q_t, False, t)
+            points = forces.points_function([r.wheel])
+            fx, fy = r.force(t, *points(q, q_t)[0])
             braked |= fx != 0.0
             if fx == 0.0 and fy == 0.0:
+                assert not np.any(out), r.name
                 continue
-            expected = np.zeros(forces.size)
-            h = 1e-6
-            for j in range(forces.size):
-                dq = np.zeros(forces.size)
-                dq[j] = h
-                plus, minus = forces._frames(q + dq, q_t), forces._frames(q - dq, q_t)
-                dp = np.subtract(_position(plus, r.wheel)[:2], _position(minus, r.wheel)[:2])
-                expected[j] = -(fx * dp[0] + fy * dp[1]) / (2 * h)
+            expected = -np.array([fx, fy]) @ _point_jacobian(points, q, q_t, 0)
             # as for the springs: central differences of smooth trigonometry, 1e-6 of the
             # largest term is far above their error and far below a wrong sign or lever
             scale = np.max(np.abs(expected))
@@ -130,3 +197,53 @@ def test_road_generalized_forces_are_the_transposed_jacobian(model):
             wheels.add(r.name)
     assert len(wheels) == len(forces.roads) == 4  # every wheel checked at least once
     assert braked  # and a horizontal force among them
+
+
+def test_the_model_function_is_the_sum_of_its_elements(model):
+    """The function Exudyn calls (all elements in one) against the one-element functions."""
+    forces = model.forces
+    total = forces.force_function()
+    single = [forces.force_function([e], []) for e in forces.springs]
+    single += [forces.force_function([], [r]) for r in forces.roads]
+    for seed, scale in ((5, 1.0), (7, 0.05), (8, 0.2)):  # 4 to 11 elements acting
+        q, q_t = _random_state(model, seed, scale)
+        for settling in (True, False):
+            out = _forces(model, total, q, q_t, settling, 0.5)
+            parts = [_forces(model, f, q, q_t, settling, 0.5) for f in single]
+            assert sum(np.any(p) for p in parts) >= 4, (seed, settling)
+            # the same terms summed in another order: roundoff of the largest only
+            scale_q = max(np.max(np.abs(p)) for p in parts)
+            np.testing.assert_allclose(out, sum(parts), rtol=0, atol=1e-12 * scale_q)
+
+
+def test_a_blown_up_state_gives_no_force(model):
+    """NaN coordinates (a diverged Newton iterate): no element acts and nothing raises (the
+    solver reports the blow-up)."""
+    nan = [math.nan] * model.forces.size
+    q, q_t = _random_state(model)
+    for coordinates, velocities in ((nan, nan), (q, nan)):
+        out = _forces(model, model.forces.force_function(), coordinates, velocities, False)
+        if velocities is nan and coordinates is nan:
+            assert np.array_equal(out, np.zeros(model.forces.size))
+        else:
+            # finite positions, NaN rates: an acting element's force is NaN or zero, never a
+            # finite wrong number
+            assert np.all(np.isnan(out) | (out == 0.0))
+
+
+def test_length_and_state_are_the_elements(model):
+    """The touch-down event's length and the settle check's state from their generated code
+    against the generated points."""
+    forces = model.forces
+    mbs = model.mbs
+    q, q_t = _random_state(model, seed=8, scale=0.2)
+    mbs.systemData.SetODE2Coordinates(q, exu.ConfigurationType.Current)
+    mbs.systemData.SetODE2Coordinates_t(q_t, exu.ConfigurationType.Current)
+    state = forces.state(mbs)
+    for e in forces.springs:
+        (x0, y0, *_), (x1, y1, *_) = forces.points_function([e.far, e.point])(q, q_t)
+        assert forces.length(mbs, e.name) == pytest.approx(math.hypot(x1 - x0, y1 - y0), abs=1e-15)
+        tension, far, point = state[e.name]
+        np.testing.assert_allclose(np.r_[far, point], [x0, y0, x1, y1], rtol=0, atol=1e-15)
+        if e.patch is None:  # bounded contacts: the patch test above
+            assert tension == pytest.approx(_spring_expected(model, e, q, q_t)[0], rel=1e-12)
