@@ -17,7 +17,6 @@ import numpy as np
 from crashlab.errors import SolverError
 from crashlab.model.assembly import AT_REST, SETTLING
 from crashlab.model.build import SETTLE_HOLD_STIFFNESS, CrashModel
-from crashlab.model.geometry import rotate
 
 SOLVERS = {
     "generalized_alpha": exu.DynamicSolverType.GeneralizedAlpha,
@@ -411,15 +410,29 @@ def solve(model: CrashModel) -> RawSolution:
         # the fine steps are recorded too (the sensors write every step)
         settings.solution.sensors.writePeriod = stepper.fine * 0.999
 
+    # the step callbacks run after every step (about 650 per solve): Exudyn's items are
+    # looked up once, and nothing is read that the step does not need
+    coordinates = exu.OutputVariableType.Coordinates
+    solver: list = []  # Exudyn's step data (solver.it), once the solver exists
+
+    def iteration(mbs):
+        if not solver:
+            solver.append(mbs.sys["dynamicSolver"].it)  # the same object for the whole solve
+        return solver[0]
+
     def longitudinal_acceleration(mbs) -> float:
         a = mbs.GetSensorValues(sensor)
-        pitch = mbs.GetNodeOutput(v1, exu.OutputVariableType.Coordinates)[pitch_index]
-        return float(rotate(a[:2], -pitch)[0])  # into the vehicle frame
+        pitch = mbs.GetNodeOutput(v1, coordinates)[pitch_index]
+        if not pitch:
+            return float(a[0])
+        # into the vehicle frame: rotate(a[:2], -pitch)[0] written out, the same operations
+        # without its two arrays
+        return float(np.cos(-pitch) * a[0] - np.sin(-pitch) * a[1])
 
     def pre_step(mbs, t):
         # Exudyn passes the step's end time, but the state (and so the sensor) is still the
         # step's start: stamp the sample with the time it was taken, then hold it over the step
-        h = mbs.sys["dynamicSolver"].it.currentStepSize
+        h = iteration(mbs).currentStepSize
         longitudinal = longitudinal_acceleration(mbs)
         if not math.isfinite(longitudinal):
             return False  # stops the solver; reported as a blow-up below
@@ -428,26 +441,31 @@ def solve(model: CrashModel) -> RawSolution:
 
     def post_newton(mbs, t):
         # a threshold crossing inside a coarse step: Exudyn repeats the step with a fine one
-        h = mbs.sys["dynamicSolver"].it.currentStepSize
+        # (never without headrest events: then the sensor is not read here)
+        if not stepper.headrest_events:
+            return [0.0, -1.0]
+        h = iteration(mbs).currentStepSize
         if h > 1.5 * stepper.fine and stepper.crossed(longitudinal_acceleration(mbs), h):
             stepper.fine_until = t + EVENT_TAIL * stepper.coarse
             stepper.repeated_steps += 1
             return [0.0, stepper.fine]
         return [0.0, -1.0]
 
+    touch_length = model.forces.length_function(touch[0]) if touch is not None else None
+
     def post_step(mbs, t):
         # the step size set here is the next step's (set in the pre-step function it would
         # change the current step's integration formulas but not its end time)
-        it = mbs.sys["dynamicSolver"].it
+        it = iteration(mbs)
         was_fine = t < stepper.fine_until
         guide = None
         if stepper.stroke is not None:
-            q = mbs.GetNodeOutput(v1, exu.OutputVariableType.Coordinates)
+            q = mbs.GetNodeOutput(v1, coordinates)
             q_t = mbs.GetNodeOutput(v1, exu.OutputVariableType.Coordinates_t)
             guide = (float(q[guide_index]), float(q_t[guide_index]))
         touching = False
         if stepper.touch is not None:
-            distance = model.forces.length(mbs, stepper.touch[0])
+            distance = touch_length(mbs)
             touching = stepper.touch_event(t, distance - stepper.touch[1])
         wanted = stepper.next_step(t, guide, touching)
         if wanted < it.currentStepSize or (was_fine and wanted > stepper.fine):

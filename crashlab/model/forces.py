@@ -509,18 +509,27 @@ class ForceElements:
 
     def length(self, mbs: exu.MainSystem, name: str) -> float:
         """Spring element ``name``'s length L [m] at the system's current state."""
+        return self.length_function(name)(mbs)
+
+    def length_function(self, name: str) -> Callable[[exu.MainSystem], float]:
+        """A generated ``length(mbs)``: spring element ``name``'s length L [m] at the system's
+        current state (called after every step: the touch-down event)."""
         if name not in self._lengths:
-            # called after every step (the touch-down event): its two points only, and
-            # velocities are not needed for a length
+            # its two points only, and velocities are not needed for a length
             e = next(e for e in self.springs if e.name == name)
             w = _Writer(self._plan, velocities=False)
             x0, y0, _, _ = w.point(e.far)
             x1, y1, _, _ = w.point(e.point)
+            header = [
+                "def length(mbs):",
+                "    q = mbs.systemData.GetODE2Coordinates(current).tolist()",
+                *_unpack(w, self.size, False),
+            ]
             body = f"    return hypot({_text(_sub(x1, x0))}, {_text(_sub(y1, y0))})"
-            source = "\n".join(["def length(q):", *_unpack(w, self.size, False), *w.lines, body])
-            self._lengths[name] = _compiled(source + "\n", "length", {})
-        q = mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current)
-        return self._lengths[name](q)
+            source = "\n".join([*header, *w.lines, body, ""])
+            namespace = {"current": exu.ConfigurationType.Current}
+            self._lengths[name] = _compiled(source, "length", namespace)
+        return self._lengths[name]
 
     def state(self, mbs: exu.MainSystem) -> dict[str, tuple[float, np.ndarray, np.ndarray]]:
         """Every spring element at the system's current state: (tension [N], far point,
@@ -538,8 +547,8 @@ class ForceElements:
             header = ["def state(settling, q, q_t):", *_unpack(w, self.size, True)]
             source = "\n".join([*header, *w.lines, f"    return [{', '.join(out)}]", ""])
             self._state = _compiled(source, "state", namespace)
-        q = mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current)
-        q_t = mbs.systemData.GetODE2Coordinates_t(exu.ConfigurationType.Current)
+        q = mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current).tolist()
+        q_t = mbs.systemData.GetODE2Coordinates_t(exu.ConfigurationType.Current).tolist()
         settling = mbs.variables.get(self.settling_key, False)
         values = self._state(settling, q, q_t)
         return {
