@@ -33,8 +33,11 @@ the signals are computed as before.
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import linecache
 import math
+import types
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -319,13 +322,22 @@ def _road_code(w: _Writer, r: RoadElement, n: int) -> None:
     w.depth -= 1
 
 
-def _compiled(source: str, name: str, namespace: dict) -> Callable:
-    """The function ``name`` that ``source`` defines (its lines shown in tracebacks)."""
-    filename = f"<crashlab.model.forces: {name} {id(source):x}>"
+@functools.lru_cache(maxsize=64)
+def _code(source: str, name: str) -> types.CodeType:
+    """``source`` compiled (about 4 ms for a model's force function): a study's runs of one
+    geometry share the code, since the laws and their parameters are not written in it."""
+    digest = hashlib.sha1(source.encode()).hexdigest()[:12]
+    filename = f"<crashlab.model.forces: {name} {digest}>"
     linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
+    return compile(source, filename, "exec")
+
+
+def _compiled(source: str, name: str, namespace: dict) -> Callable:
+    """The function ``name`` that ``source`` defines (its lines shown in tracebacks), with
+    ``namespace`` (the elements' laws) as its globals."""
     scope = {"sqrt": math.sqrt, "cos": math.cos, "sin": math.sin, "hypot": math.hypot}
     scope.update(namespace)
-    exec(compile(source, filename, "exec"), scope)
+    exec(_code(source, name), scope)
     return scope[name]
 
 
