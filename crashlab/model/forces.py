@@ -311,15 +311,18 @@ def _spring_code(w: _Writer, e: SpringElement, n: int, forces: bool) -> None:
     w.depth = depth
 
 
-def _road_code(w: _Writer, r: RoadElement, n: int) -> None:
+def _road_code(w: _Writer, r: RoadElement, n: int, forces: bool) -> None:
+    """A road element's code: its connector force as fx{n}, fy{n}, and (``forces``) the
+    wheel's generalized forces added to g*."""
     point = w.point(r.wheel)
     w.line(f"# {r.name}")
     ux, uy = w.velocity(r.wheel, f"v{n}_")
     w.line(f"fx{n}, fy{n} = road{n}(t, {_text(point[0])}, {_text(point[1])}, {ux}, {uy})")
-    w.line(f"if fx{n} != 0.0 or fy{n} != 0.0:")
-    w.depth += 1
-    w.apply(r.wheel, point, f"fx{n}", f"fy{n}", "-")  # the wheel gets -f
-    w.depth -= 1
+    if forces:
+        w.line(f"if fx{n} != 0.0 or fy{n} != 0.0:")
+        w.depth += 1
+        w.apply(r.wheel, point, f"fx{n}", f"fy{n}", "-")  # the wheel gets -f
+        w.depth -= 1
 
 
 @functools.lru_cache(maxsize=64)
@@ -363,7 +366,7 @@ class ForceElements:
         self.size = 0
         self.source = ""  # the generated force function's Python code
         self._lengths: dict[str, Callable] = {}
-        self._state: Callable | None = None
+        self._values: Callable | None = None
 
     @property
     def names(self) -> list[str]:
@@ -426,7 +429,7 @@ class ForceElements:
             _spring_code(w, e, n, forces=True)
             namespace[f"tension{n}"] = e.tension
         for n, r in enumerate(roads):
-            _road_code(w, r, n)
+            _road_code(w, r, n, forces=True)
             namespace[f"road{n}"] = r.force
         header = ["def force(mbs, t, item, q, q_t):", *_unpack(w, self.size, True)]
         if w.forces:
@@ -543,10 +546,36 @@ class ForceElements:
             self._lengths[name] = _compiled(source, "length", namespace)
         return self._lengths[name]
 
+    def element_values(
+        self, t: float, q: list[float], q_t: list[float], settling: bool = False
+    ) -> dict[str, float | tuple[float, float]]:
+        """Every element's force as the solver computes it at time ``t`` [s] and coordinates
+        ``q``, ``q_t`` (lists, the trees' order): a spring's tension [N], a road element's
+        connector force (fx, fy) [N]; contact patches unbounded while ``settling``."""
+        values = self._values_function()(t, settling, q, q_t)
+        out: dict[str, float | tuple[float, float]] = {}
+        for e, (tension, *_) in zip(self.springs, values, strict=False):
+            out[e.name] = tension
+        for r, value in zip(self.roads, values[len(self.springs) :], strict=True):
+            out[r.name] = value
+        return out
+
     def state(self, mbs: exu.MainSystem) -> dict[str, tuple[float, np.ndarray, np.ndarray]]:
         """Every spring element at the system's current state: (tension [N], far point,
         point [m, model frame])."""
-        if self._state is None:
+        q = mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current).tolist()
+        q_t = mbs.systemData.GetODE2Coordinates_t(exu.ConfigurationType.Current).tolist()
+        settling = mbs.variables.get(self.settling_key, False)
+        values = self._values_function()(mbs.systemData.GetTime(), settling, q, q_t)
+        return {
+            e.name: (tension, np.array([x0, y0]), np.array([x1, y1]))
+            for e, (tension, x0, y0, x1, y1) in zip(self.springs, values, strict=False)
+        }
+
+    def _values_function(self) -> Callable:
+        """A generated ``values(t, settling, q, q_t)`` -> per spring (tension [N], far point
+        x, y, point x, y [m]), then per road element (fx, fy) [N]."""
+        if self._values is None:
             w = _Writer(self._plan, velocities=True)
             out = []
             namespace: dict = {}
@@ -556,14 +585,11 @@ class ForceElements:
                 x1, y1, _, _ = w.point(e.point)
                 out.append(f"(T{n}, {_text(x0)}, {_text(y0)}, {_text(x1)}, {_text(y1)})")
                 namespace[f"tension{n}"] = e.tension
-            header = ["def state(settling, q, q_t):", *_unpack(w, self.size, True)]
+            for n, r in enumerate(self.roads):
+                _road_code(w, r, n, forces=False)
+                out.append(f"(fx{n}, fy{n})")
+                namespace[f"road{n}"] = r.force
+            header = ["def values(t, settling, q, q_t):", *_unpack(w, self.size, True)]
             source = "\n".join([*header, *w.lines, f"    return [{', '.join(out)}]", ""])
-            self._state = _compiled(source, "state", namespace)
-        q = mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current).tolist()
-        q_t = mbs.systemData.GetODE2Coordinates_t(exu.ConfigurationType.Current).tolist()
-        settling = mbs.variables.get(self.settling_key, False)
-        values = self._state(settling, q, q_t)
-        return {
-            e.name: (tension, np.array([x0, y0]), np.array([x1, y1]))
-            for e, (tension, x0, y0, x1, y1) in zip(self.springs, values, strict=True)
-        }
+            self._values = _compiled(source, "values", namespace)
+        return self._values

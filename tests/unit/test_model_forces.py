@@ -231,19 +231,24 @@ def test_a_blown_up_state_gives_no_force(model):
             assert np.all(np.isnan(out) | (out == 0.0))
 
 
-def test_length_and_state_are_the_elements(model):
-    """The touch-down event's length and the settle check's state from their generated code
-    against the generated points."""
+def test_length_state_and_values_are_the_elements(model):
+    """The touch-down event's length, the settle check's state and the per-element values
+    from their generated code against the generated points and the elements' own laws."""
     forces = model.forces
     mbs = model.mbs
     q, q_t = _random_state(model, seed=8, scale=0.2)
     mbs.systemData.SetODE2Coordinates(q, exu.ConfigurationType.Current)
     mbs.systemData.SetODE2Coordinates_t(q_t, exu.ConfigurationType.Current)
     state = forces.state(mbs)
+    values = forces.element_values(0.5, q, q_t)
+    assert set(values) == set(forces.names)
     for e in forces.springs:
         (x0, y0, *_), (x1, y1, *_) = forces.points_function([e.far, e.point])(q, q_t)
         assert forces.length(mbs, e.name) == pytest.approx(math.hypot(x1 - x0, y1 - y0), abs=1e-15)
         tension, far, point = state[e.name]
         np.testing.assert_allclose(np.r_[far, point], [x0, y0, x1, y1], rtol=0, atol=1e-15)
+        assert values[e.name] == tension
         if e.patch is None:  # bounded contacts: the patch test above
             assert tension == pytest.approx(_spring_expected(model, e, q, q_t)[0], rel=1e-12)
+    for r in forces.roads:
+        assert values[r.name] == r.force(0.5, *forces.points_function([r.wheel])(q, q_t)[0])
