@@ -104,7 +104,10 @@ def _joint_code(joint: exu.JointType) -> int:
 
 
 def _text(v: Value) -> str:
-    return repr(v) if isinstance(v, float) else v
+    """``v`` as Python source (a constant's repr reads back as the same float)."""
+    if isinstance(v, float):
+        return repr(float(v)) if math.isfinite(v) else f"float('{v}')"
+    return v
 
 
 def _add(a: Value, b: Value) -> Value:
@@ -173,6 +176,8 @@ class _Writer:
         key = (tree, i)
         if key in self._frames:
             return self._frames[key]
+        if self.depth != 1:  # a frame first written inside a branch is unset outside it
+            raise AssertionError(f"link {i} of {tree} first needed inside a branch")
         number, (bx, by), links = self.plan[tree]
         parent, joint, jx, jy, rotation, k = links[i]
         if parent < 0:
@@ -270,13 +275,15 @@ def _spring_code(w: _Writer, e: SpringElement, n: int, forces: bool) -> None:
     as T{n} (0 unless it acts)."""
     x0, y0, _, _ = w.point(e.far)
     x1, y1, _, _ = w.point(e.point)
+    if e.patch is not None:
+        w.link(e.patch[0].tree, e.patch[0].link)  # the foot's frame, before the branches
     w.line(f"# {e.name}")
     if not forces:
         w.line(f"T{n} = 0.0")
     w.line(f"dx{n} = {_text(_sub(x1, x0))}")
     w.line(f"dy{n} = {_text(_sub(y1, y0))}")
     w.line(f"L{n} = sqrt(dx{n} * dx{n} + dy{n} * dy{n})")
-    w.line(f"d{n} = L{n} - {e.reference!r}")
+    w.line(f"d{n} = L{n} - {_text(float(e.reference))}")
     # a contact: no tension while L >= L0; a blown-up state (NaN) fails L > 0 (the solver
     # reports it)
     w.line(f"if d{n} < 0.0 and L{n} > 0.0:" if e.touching_only else f"if L{n} > 0.0:")
@@ -293,7 +300,7 @@ def _spring_code(w: _Writer, e: SpringElement, n: int, forces: bool) -> None:
         w.depth += 1
         fx, fy, _, _ = w.point(foot, f"f{n}")
         w.line(f"slide{n} = {_text(_sub(x1, fx))} * -ny{n} + {_text(_sub(y1, fy))} * nx{n}")
-        w.line(f"on{n} = {float(low)!r} <= slide{n} <= {float(high)!r}")
+        w.line(f"on{n} = {_text(float(low))} <= slide{n} <= {_text(float(high))}")
         w.depth -= 1
         w.line(f"if settling or on{n}:")
         w.depth += 1
