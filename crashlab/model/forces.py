@@ -270,16 +270,14 @@ class _Writer:
             j = links[j][0]
 
 
-def _spring_code(w: _Writer, e: SpringElement, n: int, forces: bool) -> None:
-    """An element's code: its generalized forces added to g* (``forces``), else its tension
-    as T{n} (0 unless it acts)."""
+def _spring_code(w: _Writer, e: SpringElement, n: int) -> None:
+    """An element's code: its tension as T{n} (set to 0 before), its generalized forces added
+    to g*."""
     x0, y0, _, _ = w.point(e.far)
     x1, y1, _, _ = w.point(e.point)
     if e.patch is not None:
         w.link(e.patch[0].tree, e.patch[0].link)  # the foot's frame, before the branches
     w.line(f"# {e.name}")
-    if not forces:
-        w.line(f"T{n} = 0.0")
     w.line(f"dx{n} = {_text(_sub(x1, x0))}")
     w.line(f"dy{n} = {_text(_sub(y1, y0))}")
     w.line(f"L{n} = sqrt(dx{n} * dx{n} + dy{n} * dy{n})")
@@ -308,28 +306,26 @@ def _spring_code(w: _Writer, e: SpringElement, n: int, forces: bool) -> None:
     u1x, u1y = w.velocity(e.point, f"u{n}_1")
     w.line(f"rate{n} = {_text(_sub(u1x, u0x))} * nx{n} + {_text(_sub(u1y, u0y))} * ny{n}")
     w.line(f"T{n} = tension{n}(d{n}, rate{n})")
-    if forces:
-        w.line(f"if T{n} != 0.0:")
-        w.depth += 1
-        w.line(f"tx{n} = T{n} * nx{n}")
-        w.line(f"ty{n} = T{n} * ny{n}")
-        w.apply(e.point, w.point(e.point), f"tx{n}", f"ty{n}", "-")  # -T n on the point
-        w.apply(e.far, w.point(e.far), f"tx{n}", f"ty{n}", "+")
+    w.line(f"if T{n} != 0.0:")
+    w.depth += 1
+    w.line(f"tx{n} = T{n} * nx{n}")
+    w.line(f"ty{n} = T{n} * ny{n}")
+    w.apply(e.point, w.point(e.point), f"tx{n}", f"ty{n}", "-")  # -T n on the point
+    w.apply(e.far, w.point(e.far), f"tx{n}", f"ty{n}", "+")
     w.depth = depth
 
 
-def _road_code(w: _Writer, r: RoadElement, n: int, forces: bool) -> None:
-    """A road element's code: its connector force as fx{n}, fy{n}, and (``forces``) the
-    wheel's generalized forces added to g*."""
+def _road_code(w: _Writer, r: RoadElement, n: int) -> None:
+    """A road element's code: its connector force as fx{n}, fy{n}, the wheel's generalized
+    forces added to g*."""
     point = w.point(r.wheel)
     w.line(f"# {r.name}")
     ux, uy = w.velocity(r.wheel, f"v{n}_")
     w.line(f"fx{n}, fy{n} = road{n}(t, {_text(point[0])}, {_text(point[1])}, {ux}, {uy})")
-    if forces:
-        w.line(f"if fx{n} != 0.0 or fy{n} != 0.0:")
-        w.depth += 1
-        w.apply(r.wheel, point, f"fx{n}", f"fy{n}", "-")  # the wheel gets -f
-        w.depth -= 1
+    w.line(f"if fx{n} != 0.0 or fy{n} != 0.0:")
+    w.depth += 1
+    w.apply(r.wheel, point, f"fx{n}", f"fy{n}", "-")  # the wheel gets -f
+    w.depth -= 1
 
 
 @functools.lru_cache(maxsize=64)
@@ -373,7 +369,7 @@ class ForceElements:
         self.size = 0
         self.source = ""  # the generated force function's Python code
         self._lengths: dict[str, Callable] = {}
-        self._values: Callable | None = None
+        self._force: Callable | None = None
 
     @property
     def names(self) -> list[str]:
@@ -411,7 +407,7 @@ class ForceElements:
         self.size = start
         if not self.springs and not self.roads:
             return
-        force = self.force_function()
+        force = self._model_function()
         self.object_number = mbs.AddObject(
             eii.ObjectGenericODE2(
                 name="force_elements",
@@ -425,24 +421,45 @@ class ForceElements:
         self, springs: list[SpringElement] | None = None, roads: list[RoadElement] | None = None
     ) -> Callable:
         """The generated force user function ``force(mbs, t, item, q, q_t)`` -> generalized
-        forces [N, N*m] of the given elements (default: all; its code in ``source``)."""
+        forces [N, N*m] of the given elements (default: all; its code in ``source``).
+
+        Called with a list as ``values`` it also appends each element's value (see
+        :meth:`element_values`); ``settling`` (else read from ``mbs.variables``) makes the
+        contact patches unbounded.
+        """
         springs = self.springs if springs is None else springs
         roads = self.roads if roads is None else roads
         w = _Writer(self._plan, velocities=True)
-        if any(e.patch is not None for e in springs):
-            w.line(f"settling = mbs.variables.get({self.settling_key!r}, False)")
         namespace: dict = {}
+        values = []
         for n, e in enumerate(springs):
-            _spring_code(w, e, n, forces=True)
+            _spring_code(w, e, n)
             namespace[f"tension{n}"] = e.tension
+            x0, y0, _, _ = w.point(e.far)
+            x1, y1, _, _ = w.point(e.point)
+            values.append(f"(T{n}, {_text(x0)}, {_text(y0)}, {_text(x1)}, {_text(y1)})")
         for n, r in enumerate(roads):
-            _road_code(w, r, n, forces=True)
+            _road_code(w, r, n)
             namespace[f"road{n}"] = r.force
-        header = ["def force(mbs, t, item, q, q_t):", *_unpack(w, self.size, True)]
+            values.append(f"(fx{n}, fy{n})")
+        header = [
+            "def force(mbs, t, item, q, q_t, values=None, settling=None):",
+            *_unpack(w, self.size, True),
+        ]
         if w.forces:
             header.append(f"    {' = '.join(f'g{k}' for k in sorted(w.forces))} = 0.0")
+        if springs:
+            header.append(f"    {' = '.join(f'T{n}' for n in range(len(springs)))} = 0.0")
+        if any(e.patch is not None for e in springs):
+            header.append("    if settling is None:")
+            header.append(f"        settling = mbs.variables.get({self.settling_key!r}, False)")
         result = ", ".join(f"g{k}" if k in w.forces else "0.0" for k in range(self.size))
-        source = "\n".join([*header, *w.lines, f"    return [{result}]", ""])
+        footer = [
+            "    if values is not None:",
+            f"        values += [{', '.join(values)}]",
+            f"    return [{result}]",
+        ]
+        source = "\n".join([*header, *w.lines, *footer, ""])
         if springs is self.springs and roads is self.roads:
             self.source = source
         return _compiled(source, "force", namespace)
@@ -559,7 +576,8 @@ class ForceElements:
         """Every element's force as the solver computes it at time ``t`` [s] and coordinates
         ``q``, ``q_t`` (lists, the trees' order): a spring's tension [N], a road element's
         connector force (fx, fy) [N]; contact patches unbounded while ``settling``."""
-        values = self._values_function()(t, settling, q, q_t)
+        values: list = []
+        self._model_function()(None, t, -1, q, q_t, values, settling)
         out: dict[str, float | tuple[float, float]] = {}
         for e, (tension, *_) in zip(self.springs, values, strict=False):
             out[e.name] = tension
@@ -572,31 +590,15 @@ class ForceElements:
         point [m, model frame])."""
         q = mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Current).tolist()
         q_t = mbs.systemData.GetODE2Coordinates_t(exu.ConfigurationType.Current).tolist()
-        settling = mbs.variables.get(self.settling_key, False)
-        values = self._values_function()(mbs.systemData.GetTime(), settling, q, q_t)
+        values: list = []
+        self._model_function()(mbs, mbs.systemData.GetTime(), -1, q, q_t, values)
         return {
             e.name: (tension, np.array([x0, y0]), np.array([x1, y1]))
             for e, (tension, x0, y0, x1, y1) in zip(self.springs, values, strict=False)
         }
 
-    def _values_function(self) -> Callable:
-        """A generated ``values(t, settling, q, q_t)`` -> per spring (tension [N], far point
-        x, y, point x, y [m]), then per road element (fx, fy) [N]."""
-        if self._values is None:
-            w = _Writer(self._plan, velocities=True)
-            out = []
-            namespace: dict = {}
-            for n, e in enumerate(self.springs):
-                _spring_code(w, e, n, forces=False)
-                x0, y0, _, _ = w.point(e.far)
-                x1, y1, _, _ = w.point(e.point)
-                out.append(f"(T{n}, {_text(x0)}, {_text(y0)}, {_text(x1)}, {_text(y1)})")
-                namespace[f"tension{n}"] = e.tension
-            for n, r in enumerate(self.roads):
-                _road_code(w, r, n, forces=False)
-                out.append(f"(fx{n}, fy{n})")
-                namespace[f"road{n}"] = r.force
-            header = ["def values(t, settling, q, q_t):", *_unpack(w, self.size, True)]
-            source = "\n".join([*header, *w.lines, f"    return [{', '.join(out)}]", ""])
-            self._values = _compiled(source, "values", namespace)
-        return self._values
+    def _model_function(self) -> Callable:
+        """The force function of all elements (the one Exudyn calls)."""
+        if self._force is None:
+            self._force = self.force_function()
+        return self._force
