@@ -441,9 +441,6 @@ def solve(model: CrashModel) -> RawSolution:
 
     def post_newton(mbs, t):
         # a threshold crossing inside a coarse step: Exudyn repeats the step with a fine one
-        # (never without headrest events: then the sensor is not read here)
-        if not stepper.headrest_events:
-            return [0.0, -1.0]
         h = iteration(mbs).currentStepSize
         if h > 1.5 * stepper.fine and stepper.crossed(longitudinal_acceleration(mbs), h):
             stepper.fine_until = t + EVENT_TAIL * stepper.coarse
@@ -473,8 +470,9 @@ def solve(model: CrashModel) -> RawSolution:
         return True
 
     mbs.SetPreStepUserFunction(pre_step)
-    if stepper.enabled:
+    if stepper.headrest_events:  # without them no crossing repeats a step (nothing to read)
         mbs.SetPostNewtonUserFunction(post_newton)
+    if stepper.enabled:
         mbs.SetPostStepUserFunction(post_step)
     ok, failure, wall["solve"] = run_dynamic(mbs, settings, solver_type)
 
