@@ -89,8 +89,8 @@ class RoadElement:
     force: RoadForce
 
 
-Value = float | str  # a constant, or the name or expression of a float in the generated code
-_Frame = dict[str, Value]  # one link's frame in the generated code (see _Writer.link)
+_Value = float | str  # a constant, or the name or expression of a float in the generated code
+_Frame = dict[str, _Value]  # one link's frame in the generated code (see _Writer.link)
 
 
 def _joint_code(joint: exu.JointType) -> int:
@@ -103,14 +103,14 @@ def _joint_code(joint: exu.JointType) -> int:
     raise ValueError(f"joint type {joint} is not planar")
 
 
-def _text(v: Value) -> str:
+def _text(v: _Value) -> str:
     """``v`` as Python source (a constant's repr reads back as the same float)."""
     if isinstance(v, float):
         return repr(float(v)) if math.isfinite(v) else f"float('{v}')"
     return v
 
 
-def _add(a: Value, b: Value) -> Value:
+def _add(a: _Value, b: _Value) -> _Value:
     if isinstance(a, float) and isinstance(b, float):
         return a + b
     if b == 0.0:  # exact: x + 0.0 is x
@@ -120,7 +120,7 @@ def _add(a: Value, b: Value) -> Value:
     return f"({_text(a)} + {_text(b)})"
 
 
-def _sub(a: Value, b: Value) -> Value:
+def _sub(a: _Value, b: _Value) -> _Value:
     if isinstance(a, float) and isinstance(b, float):
         return a - b
     if b == 0.0:
@@ -128,11 +128,11 @@ def _sub(a: Value, b: Value) -> Value:
     return f"({_text(a)} - {_text(b)})"
 
 
-def _neg(a: Value) -> Value:
+def _neg(a: _Value) -> _Value:
     return -a if isinstance(a, float) else f"(-{a})"
 
 
-def _mul(a: Value, b: Value) -> Value:
+def _mul(a: _Value, b: _Value) -> _Value:
     if isinstance(a, float) and isinstance(b, float):
         return a * b
     # 0 x is 0 and 1 x is x for every finite x; a NaN state gives no force either way (the
@@ -156,14 +156,14 @@ class _Writer:
         self.lines: list[str] = []
         self.depth = 1
         self._frames: dict[tuple[str, int], _Frame] = {}
-        self._points: dict[Anchor, tuple[Value, Value, Value, Value]] = {}
+        self._points: dict[Anchor, tuple[_Value, _Value, _Value, _Value]] = {}
         self.coordinates: set[int] = set()  # the coordinates the code reads
         self.forces: set[int] = set()  # the generalized forces it writes (g*)
 
     def line(self, text: str) -> None:
         self.lines.append("    " * self.depth + text)
 
-    def let(self, name: str, value: Value) -> Value:
+    def let(self, name: str, value: _Value) -> _Value:
         """``value`` as a local variable ``name`` (a constant or a name stays itself)."""
         if isinstance(value, float) or value.isidentifier():
             return value
@@ -225,7 +225,7 @@ class _Writer:
         self._frames[key] = f
         return f
 
-    def point(self, anchor: Anchor, name: str | None = None) -> tuple[Value, ...]:
+    def point(self, anchor: Anchor, name: str | None = None) -> tuple[_Value, ...]:
         """Position x, y of an anchor and its lever rx, ry from the link origin [m]; computed
         once (unless ``name`` is given: then anew, as locals ``name``x, ...)."""
         if name is None and anchor in self._points:
@@ -240,7 +240,7 @@ class _Writer:
             self._points[anchor] = out
         return out
 
-    def velocity(self, anchor: Anchor, tag: str) -> tuple[Value, Value]:
+    def velocity(self, anchor: Anchor, tag: str) -> tuple[_Value, _Value]:
         """The anchor's velocity [m/s] as locals ``tag``x, ``tag``y."""
         f = self.link(anchor.tree, anchor.link)
         _, _, rx, ry = self.point(anchor)
@@ -250,7 +250,7 @@ class _Writer:
             self.let(f"{tag}y", _add(f["vy"], _mul(w, rx))),
         )
 
-    def apply(self, anchor: Anchor, point: tuple[Value, ...], fx: str, fy: str, sign: str) -> None:
+    def apply(self, anchor: Anchor, point: tuple[_Value, ...], fx: str, fy: str, sign: str) -> None:
         """Generalized forces of the force ``sign`` (fx, fy) [N] at the anchor's ``point``:
         the point Jacobian's columns are the prismatic axes and ez x (p - joint origin)."""
         x, y = point[:2]
