@@ -23,8 +23,11 @@ The residual is called about 3000 times per solve, so its Python code is generat
 model (:class:`_Writer`): straight-line float arithmetic over local variables, the trees'
 constants (joint offsets, rotations, anchor points) written in, only the links some anchor
 needs, a constant 0 or 1 folded away (a vehicle's base frame, an unrotated slider), every
-anchor point computed once. The generated code does the same float operations in the same
-order as the loops it replaced (the golden run is unchanged to the bit); ``source`` holds it.
+anchor point computed once (rear 33 km/h: 56 -> 16 us per residual). The laws (tension,
+road force) are still called: they belong to their parts. The generated code does the same
+float operations in the same order as the loops it replaced: the raw solutions of rear 33 km/h
+(passive and active), frontal 35 km/h, rear 31 km/h active and the medium sled are
+bit-identical to theirs. ``source`` holds the model's force function's code.
 
 After the solve :meth:`ForceElements.record` turns the stored coordinates into the same
 arrays the connectors' sensors gave (force and length, or force and displacement vectors), so
