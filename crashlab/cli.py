@@ -943,9 +943,15 @@ def _exit_status(code: object) -> int:
 
 
 def _leave(code: int) -> NoReturn:
-    """Run the exit handlers, flush, and end the process with ``code`` (no module teardown)."""
+    """Run the exit handlers, flush, and end the process with ``code`` (no module teardown).
+
+    Under a profiler or a tracer (cProfile, coverage, a debugger) the interpreter exits as
+    usual instead: they write their results at its exit.
+    """
     import atexit
 
+    if sys.getprofile() is not None or sys.gettrace() is not None:
+        sys.exit(code)
     try:
         atexit._run_exitfuncs()
     finally:

@@ -49,3 +49,16 @@ def test_long_output_reaches_a_pipe_whole(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
     body = done.stdout.rsplit("exit handler ran", 1)[0]
     assert len(json.loads(body)) >= 8
+
+
+def test_a_profiler_still_gets_its_results(tmp_path: Path) -> None:
+    # under cProfile (or coverage, a debugger) the interpreter exits as usual: the profiler
+    # writes its statistics at that exit, which os._exit would skip
+    stats = tmp_path / "crashlab.prof"
+    done = subprocess.run(
+        [sys.executable, "-m", "cProfile", "-o", str(stats), "-m", "crashlab", "--version"],
+        capture_output=True, text=True, cwd=tmp_path, timeout=120,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "crashlab " in done.stdout
+    assert stats.stat().st_size > 0
