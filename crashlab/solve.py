@@ -12,6 +12,7 @@ import time as wallclock
 from dataclasses import dataclass, field
 
 import exudyn as exu
+import exudyn.solver as exu_solver
 import numpy as np
 
 from crashlab.errors import SolverError
@@ -499,6 +500,12 @@ def run_dynamic(
     that Exudyn reported as a solver error is raised as KeyboardInterrupt again."""
     t1 = wallclock.perf_counter()
     failure = None
+    # Exudyn warns on stdout ("large amount of memory allocations ... solver may be slow") when
+    # a solve allocates in every step: crashlab's force elements return their generalized
+    # forces as a new list per call by design (their cost is measured, benchmarks/), and the
+    # line broke the JSON of `crashlab validate --json` at fine steps. Off for this solve only.
+    threshold = exu_solver.solverCheckMemoryAllocationsThreshold
+    exu_solver.solverCheckMemoryAllocationsThreshold = math.inf
     try:
         ok = mbs.SolveDynamic(settings, solverType=solver_type)
     except Exception as error:  # Exudyn raises plain RuntimeError/ValueError on divergence
@@ -506,6 +513,8 @@ def run_dynamic(
             # Ctrl-C lands in a user function; Exudyn reports it as a solver error
             raise KeyboardInterrupt from None
         ok, failure = False, f"solver stopped: {error}"
+    finally:
+        exu_solver.solverCheckMemoryAllocationsThreshold = threshold
     return ok, failure, wallclock.perf_counter() - t1
 
 
