@@ -368,7 +368,8 @@ def run(
             {
                 "scenario": result.scenario.name,
                 "folder": str(out_dir),
-                "visuals": "pending" if drawing is not None else "complete",
+                # as run.json recorded it: none (not asked for), complete, failed or pending
+                "visuals": files.visuals_status,
                 "summary": {
                     k: {"value": _json_number(v.value), "unit": v.unit}
                     for k, v in result.summary.items()

@@ -108,12 +108,20 @@ class RunFiles(dict):
     were drawn before the return (or not asked for)."""
 
     visuals: Visuals | None = None
+    # what run.json recorded of the visuals: none (not asked for), complete, failed, pending
+    visuals_status: str = "none"
 
     def wait_visuals(self, timeout: float | None = None) -> dict[str, Path]:
         """Wait for a detached drawing (no-op without one); add its files; return self."""
         if self.visuals is not None:
-            for path in self.visuals.wait(timeout):
-                self[path.name] = path
+            try:
+                for path in self.visuals.wait(timeout):
+                    self[path.name] = path
+            finally:
+                try:
+                    self.visuals_status = self.visuals.status()
+                except ExportError:  # the folder went meanwhile: what was known stays
+                    pass
             self.visuals.close()
             self.visuals = None
         return self
@@ -249,6 +257,7 @@ def write_results(
             os.close(fd)
         raise
     files = RunFiles((p.name, final / p.name) for p in written)
+    files.visuals_status = state["status"]
     if detached:
         dir_fd, lock_fd = held
         try:

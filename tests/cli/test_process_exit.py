@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 # a handler registered before the command runs, as a library (Dask, logging) would register one
 PROGRAM = """
 import atexit, sys
@@ -62,3 +63,21 @@ def test_a_profiler_still_gets_its_results(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
     assert "crashlab " in done.stdout
     assert stats.stat().st_size > 0
+
+
+@pytest.mark.parametrize(
+    ("outputs", "status"),
+    [
+        (["output.plots=false", "output.animation=false", "output.report=false"], "none"),
+        (["output.animation=false", "output.report=false"], "complete"),
+    ],
+)
+def test_run_json_reports_the_visuals_as_run_json_records_them(invoke, outputs, status):
+    # not a terminal here: the run waits for its visuals, or has none to draw
+    sets = [a for o in ["collision.duration=0.35 s", *outputs] for a in ("--set", o)]
+    done = invoke("run", SCENARIOS / "rear_33kmh.yaml", "--out", "out", *sets, "--json")
+    assert done.exit_code == 0, done.output
+    printed = json.loads(done.stdout)
+    assert printed["visuals"] == status
+    recorded = json.loads((Path(printed["folder"]) / "run.json").read_text("utf-8"))
+    assert recorded["visuals"]["status"] == status

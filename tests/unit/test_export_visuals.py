@@ -54,10 +54,12 @@ def test_numbers_at_return_visuals_after(tmp_path: Path, monkeypatch: pytest.Mon
     assert {"results.csv", "results.xlsx", "scenario.resolved.yaml", RUN_FILE} <= set(files)
     assert (out / VISUALS_PENDING).is_file() and visuals_status(out) == "pending"
     assert _info(out)["visuals"] == {"status": "pending"}
+    assert files.visuals_status == "pending"
     assert not any((out / name).exists() for name in PLOT_FILES)
     assert (out / "results.csv").read_bytes() == (waited / "results.csv").read_bytes()
 
     files.wait_visuals(WAIT)
+    assert files.visuals_status == "complete"  # as the folder now says
     assert all(name in files for name in PLOT_FILES)
     assert not (out / VISUALS_PENDING).exists() and visuals_status(out) == "complete"
     info = _info(out)
