@@ -178,7 +178,11 @@ def occupant_loads(model: CrashModel) -> dict[str, float]:
 
 def check_settled(model: CrashModel, settled: dict[str, np.ndarray], method: str) -> None:
     """Raise SolverError unless the settled state is an occupant at rest on its seat (see
-    SETTLE_MAX_SHIFT and the limits beside it for why these bounds)."""
+    SETTLE_MAX_SHIFT and the limits beside it for why these bounds).
+
+    The positions and angles are read from ``settled``; the loads on the occupant from the
+    model's current state (``occupant_loads``), which is ``settled`` when :func:`settle` calls
+    this: a caller with another state must set it in the model first."""
     if "occupant" not in settled or "vehicle_1" not in settled:
         return
     occupant, vehicle = settled["occupant"], settled["vehicle_1"]
