@@ -69,8 +69,11 @@ def test_wait_without_submit_is_an_error():
 
 
 def _folder_bytes(folder: Path) -> dict[str, bytes]:
+    # the .mme's "Timestamp" line is the writing time (to the second): left out
     return {
-        str(p.relative_to(folder)): p.read_bytes()
+        str(p.relative_to(folder)): b"".join(
+            line for line in p.read_bytes().splitlines(True) if not line.startswith(b"Timestamp")
+        )
         for p in sorted(folder.rglob("*"))
         if p.is_file() and p.name not in ("run.json", "results.xlsx")
     }
@@ -79,7 +82,8 @@ def _folder_bytes(folder: Path) -> dict[str, bytes]:
 def test_export_process_writes_what_the_serial_export_writes(result, tmp_path, monkeypatch):
     # the spreadsheet and the ISO-MME test from the forked worker against the same writers run
     # in-process (CRASHLAB_SERIAL_EXPORT=1): the same files, byte for byte (run.json differs
-    # in its wall times, the workbook in its creation time stamp: its sheets are compared)
+    # in its wall times, the workbook in its creation time stamp: its sheets are compared; the
+    # .mme's time stamp line too)
     import pandas as pd
 
     from crashlab.export import write_results
