@@ -28,6 +28,11 @@ from crashlab.scenario.schema import consistency_problems as _consistency_proble
 from crashlab.scenario.units import parse_quantity
 from crashlab.scenario.yamlsafe import YamlProblem, load_yaml, read_yaml_file, short_repr
 
+# libyaml's emitter (PyYAML's C extension, where it was built) writes the same text as the
+# pure-Python one, about 5x faster (tests/unit/test_scenario_loader.py compares them on every
+# shipped scenario): the resolved scenario is written on every run
+RESOLVED_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
 
 class ImplausibleValueWarning(UserWarning):
     """A value the model accepts but that is unlikely to be meant (a 100 t car)."""
@@ -679,7 +684,13 @@ class Scenario:
         header = f"# crashlab resolved scenario '{self.name}'"
         if self.file:
             header += f" (from {self.file.name})"
-        body = yaml.safe_dump(self.resolved_dict(), sort_keys=False, allow_unicode=True, width=100)
+        body = yaml.dump(
+            self.resolved_dict(),
+            Dumper=RESOLVED_DUMPER,
+            sort_keys=False,
+            allow_unicode=True,
+            width=100,
+        )
         return f"{header}\n{body}"
 
     def hash(self) -> str:

@@ -342,3 +342,27 @@ def test_unreadable_file(tmp_path: Path) -> None:
     path = tmp_path / "bin.yaml"
     path.write_bytes(b"\xff\xfe\x00bad")
     assert error_of(path).startswith(f"{path}: cannot read file")
+
+
+SHIPPED = sorted(SCENARIOS.glob("*.yaml")) + sorted((SCENARIOS / "paper").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
+def test_resolved_yaml_is_the_pure_python_emitters_text(path: Path) -> None:
+    # scenario.resolved.yaml is written with libyaml's emitter where PyYAML has it: it must
+    # be the very text of PyYAML's own SafeDumper, and read back to the same values
+    import yaml
+
+    from crashlab.scenario import loader
+
+    if loader.RESOLVED_DUMPER is yaml.SafeDumper:
+        pytest.skip("PyYAML built without libyaml: the pure-Python emitter is the one used")
+    try:
+        scenario = load_scenario(path)
+    except ScenarioError:  # a base file (no collision of its own): nothing to resolve
+        pytest.skip(f"{path.name} is not a complete scenario")
+    text = scenario.to_yaml()
+    resolved = scenario.resolved_dict()
+    pure = yaml.safe_dump(resolved, sort_keys=False, allow_unicode=True, width=100)
+    assert text.split("\n", 1)[1] == pure
+    assert yaml.safe_load(text) == resolved
