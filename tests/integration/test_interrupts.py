@@ -95,6 +95,15 @@ def test_serial_sweep_does_not_store_the_interrupted_run(ctrl_c_in_settling, tmp
     assert (again.skipped, again.ran, again.failed) == (1, 1, 0)
 
 
+def _blown_up_run(out: Path):
+    """``crashlab run`` into ``out/partial`` of a run that blows up (explicit RK4 at a 5 ms
+    step is far beyond its stability limit), without figures."""
+    blow_up = ["collision.duration=0.3 s", "solver.method=rk44", "solver.step=5 ms"]
+    blow_up += ["output.plots=false"]
+    args = ["run", str(REAR_33), "--out", str(out), "--name", "partial"]
+    return CliRunner().invoke(app, [*args, *[a for o in blow_up for a in ("--set", o)]])
+
+
 def test_partial_run_keeps_what_can_be_written_and_exits_3(tmp_path, monkeypatch) -> None:
     from crashlab.export import isomme
 
@@ -102,12 +111,8 @@ def test_partial_run_keeps_what_can_be_written_and_exits_3(tmp_path, monkeypatch
         raise ExportError("cannot write channel 3: value out of range")
 
     monkeypatch.setattr(isomme, "write_result_isomme", broken)
-    # explicit RK4 at a 5 ms step is far beyond the stability limit: a blow-up
-    blow_up = ["collision.duration=0.3 s", "solver.method=rk44", "solver.step=5 ms"]
-    blow_up += ["output.plots=false"]
     out = tmp_path / "out"
-    args = ["run", str(REAR_33), "--out", str(out), "--name", "partial"]
-    result = CliRunner().invoke(app, [*args, *[a for o in blow_up for a in ("--set", o)]])
+    result = _blown_up_run(out)
     assert result.exit_code == 3, result.output
     assert "partial results were written" in result.stderr
     assert "not written: isomme" in result.stderr
@@ -133,11 +138,8 @@ def test_partial_run_records_a_spreadsheet_the_export_process_could_not_write(
         raise ExportError("sheet too wide")
 
     monkeypatch.setattr(tables, "write_xlsx", broken)  # the fork copies the patched module
-    blow_up = ["collision.duration=0.3 s", "solver.method=rk44", "solver.step=5 ms"]
-    blow_up += ["output.plots=false"]
     out = tmp_path / "out"
-    args = ["run", str(REAR_33), "--out", str(out), "--name", "partial"]
-    result = CliRunner().invoke(app, [*args, *[a for o in blow_up for a in ("--set", o)]])
+    result = _blown_up_run(out)
     assert result.exit_code == 3, result.output
     assert "not written: results.xlsx" in result.stderr
     info = json.loads((out / "partial" / "run.json").read_text("utf-8"))
