@@ -14,11 +14,13 @@ import importlib
 import multiprocessing
 import multiprocessing.connection
 import os
+import pickle
 import signal
 import sys
 import threading
 import time
 import traceback
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -199,14 +201,13 @@ def write_results(
                 plot_worker = None
             worker = plot_worker if plot_worker is not None else ExportWorker(jobs)
             try:
-                worker.submit(result, tmp)
-            except Exception:  # e.g. a partial result that does not pickle
-                worker.close()
-                if strict:
-                    raise
-                worker = ExportWorker(jobs, fork=False)  # the jobs then run here
-                worker.submit(result, tmp)
-            try:
+                try:
+                    worker.submit(result, tmp)
+                except Exception:  # noqa: BLE001 - e.g. the child died on its imports
+                    worker.close()
+                    # the jobs then run here, and raise (or record) their own errors
+                    worker = ExportWorker(jobs, fork=False)
+                    worker.submit(result, tmp)
                 # Module-attribute calls (not names imported above) so a monkeypatched writer
                 # is the one used -- the atomicity tests rely on that.
                 written = [
@@ -216,7 +217,16 @@ def write_results(
                     ),
                     attempt(CSV_FILE, lambda: tables.write_csv(result, tmp / CSV_FILE)),
                 ]
-                done = worker.wait_jobs()
+                try:
+                    done = worker.wait_jobs()
+                except WorkerFailed:  # before any job: the jobs run here instead
+                    worker = ExportWorker(jobs, fork=False)
+                    worker.submit(result, tmp)
+                    done = worker.wait_jobs()
+                except ExportError as error:  # the process died, or took too long
+                    if strict:
+                        raise
+                    done = {job: error for job in worker.jobs}
             except BaseException:
                 worker.close()
                 raise
@@ -224,9 +234,9 @@ def write_results(
                 if isinstance(outcome, BaseException):
                     if strict:
                         raise outcome
-                    result.export_problems.append(
-                        f"{_JOB_LABELS[job]}: {type(outcome).__name__}: {outcome}"
-                    )
+                    # a JobFailed carries the job's own "Type: message" text
+                    kind = "" if isinstance(outcome, JobFailed) else f"{type(outcome).__name__}: "
+                    result.export_problems.append(f"{_JOB_LABELS[job]}: {kind}{outcome}")
             for job in (XLSX_JOB, ISOMME_JOB):  # after the YAML and the CSV, in this order
                 outcome = done.get(job)
                 if isinstance(outcome, list):
@@ -353,19 +363,44 @@ def _run_job(job: str, result: RunResult, folder: Path) -> list[Path]:
     return _write_plots(result, folder)
 
 
+class WorkerFailed(ExportError):
+    """The export process failed before any job (e.g. on an import): the jobs can still run
+    in-process."""
+
+
 class JobFailed(Exception):
-    """Raised in the parent for a worker job whose own exception could not be sent back."""
+    """A worker job's failure whose own exception could not be sent back: its text
+    (``"RuntimeError: ..."``, the last line of the child's traceback)."""
+
+
+def _sendable(error: BaseException) -> bool:
+    """Whether ``error`` survives the pipe (pickled in the child, unpickled in the parent)."""
+    try:
+        pickle.loads(pickle.dumps(error))
+    except Exception:  # noqa: BLE001 - any failure means: send its text instead
+        return False
+    return True
+
+
+def _rewarn(caught: Sequence[tuple[str, Any]]) -> None:
+    """Issue again in the parent the warnings a job raised in the child (the CLI shows them)."""
+    for message, category in caught:
+        if not (isinstance(category, type) and issubclass(category, Warning)):
+            category = UserWarning
+        warnings.warn(message, category, stacklevel=2)
 
 
 class ExportWorker:
-    """Writes a run's spreadsheet and draws its visuals in a second process, so that they
-    overlap the CSV, ISO-MME and YAML writing of the parent (two cores: about half the export).
+    """Writes a run's spreadsheet and ISO-MME test and draws its visuals in a second process,
+    so that they overlap the YAML and CSV writing of the parent (two cores: about half the
+    export).
 
     Start it early (``ExportWorker(jobs)`` before the solve): the child does its jobs' slow
     imports (openpyxl, matplotlib) while the parent solves, then waits for one
     ``submit(result, folder)`` and does its jobs in order. ``wait()`` returns every written
     path or raises the first failure; ``wait_jobs()`` gives each job's paths or exception.
-    ``close()`` stops an unused child. Where forking is not possible the jobs run in-process
+    ``close()`` stops an unused child. Where forking is not possible (not Linux, a daemonic
+    process, ``CRASHLAB_SERIAL_EXPORT=1``, or the fork itself failed) the jobs run in-process
     at ``wait()``.
     """
 
@@ -382,9 +417,9 @@ class ExportWorker:
             return
         context = multiprocessing.get_context("fork")
         # Pipe(duplex=False) returns (receiving end, sending end)
-        child_in, self._to_child = context.Pipe(duplex=False)
-        self._from_child, child_out = context.Pipe(duplex=False)
-        self._process = context.Process(
+        child_in, to_child = context.Pipe(duplex=False)
+        from_child, child_out = context.Pipe(duplex=False)
+        process = context.Process(
             target=self._serve,
             # the kernel's parent-death signal follows the forking *thread*: only the main
             # thread lives as long as the process
@@ -392,15 +427,23 @@ class ExportWorker:
                 self.jobs,
                 child_in,
                 child_out,
-                (self._to_child, self._from_child),
+                (to_child, from_child),
                 threading.current_thread() is threading.main_thread(),
             ),
             name="crashlab-export",
             daemon=True,
         )
-        self._process.start()
-        child_in.close()
-        child_out.close()
+        try:
+            process.start()
+        except OSError:  # no fork (process limit, memory): the jobs run here at wait()
+            for end in (child_in, to_child, from_child, child_out):
+                end.close()
+            return
+        finally:
+            if process.pid is not None:
+                child_in.close()
+                child_out.close()
+        self._process, self._to_child, self._from_child = process, to_child, from_child
 
     @staticmethod
     def _serve(
@@ -426,28 +469,29 @@ class ExportWorker:
         except BaseException:
             _reply(send, ("error", (None, traceback.format_exc())))
             return
-        outcomes: dict[str, tuple[str, Any]] = {}
+        outcomes: dict[str, tuple[str, Any, list[tuple[str, Any]]]] = {}
         try:
             for job in jobs:
-                try:
-                    outcomes[job] = ("ok", [str(p) for p in _run_job(job, result, Path(folder))])
-                except BaseException as error:  # everything goes back to the parent
-                    if os.getppid() != parent:  # orphaned mid-job: nobody to tell, leave
-                        return
-                    outcomes[job] = ("error", (error, traceback.format_exc()))
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always")
+                    try:
+                        paths = [str(p) for p in _run_job(job, result, Path(folder))]
+                        outcome: tuple[str, Any] = ("ok", paths)
+                    except BaseException as error:  # everything goes back to the parent
+                        if os.getppid() != parent:  # orphaned mid-job: nobody to tell, leave
+                            return
+                        text = traceback.format_exc()
+                        outcome = ("error", (error if _sendable(error) else None, text))
+                sent = [(str(w.message), w.category) for w in caught]
+                outcomes[job] = (*outcome, sent)
             try:
                 _reply(send, ("ok", outcomes))
-            except Exception:  # an exception itself does not pickle: its text goes instead
-                _reply(
-                    send,
-                    (
-                        "ok",
-                        {
-                            job: (status, (None, payload[1]) if status == "error" else payload)
-                            for job, (status, payload) in outcomes.items()
-                        },
-                    ),
-                )
+            except Exception:  # a warning's category does not pickle: the text goes alone
+                plain = {
+                    job: (state, value, [(m, None) for m, _ in caught])
+                    for job, (state, value, caught) in outcomes.items()
+                }
+                _reply(send, ("ok", plain))
         finally:
             try:
                 send.close()
@@ -463,7 +507,11 @@ class ExportWorker:
             self._to_child.close()
 
     def wait_jobs(self) -> dict[str, list[Path] | BaseException]:
-        """Each job's written paths, or the exception it raised (in job order)."""
+        """Each job's written paths, or the exception it raised (in job order).
+
+        Raises:
+            ExportError: the process died, failed before its jobs, or took TIMEOUT.
+        """
         if self._job is None:
             raise ExportError("ExportWorker.wait() without submit()")
         if self._process is None:
@@ -487,18 +535,22 @@ class ExportWorker:
             raise ExportError(
                 f"the export process died (exit code {self._process.exitcode})"
             ) from None
+        except Exception as error:  # noqa: BLE001 - a reply that does not unpickle
+            self.close()
+            raise ExportError(f"the export process's reply could not be read: {error}") from None
         self._process.join()
         if status != "ok":  # the child failed before any job (its imports)
             _, text = payload
-            raise ExportError(f"the export process failed: {text.strip().splitlines()[-1]}")
+            raise WorkerFailed(f"the export process failed: {text.strip().splitlines()[-1]}")
         out = {}
-        for job, (state, value) in payload.items():
+        for job, (state, value, caught) in payload.items():
+            _rewarn(caught)
             if state == "ok":
                 out[job] = [Path(p) for p in value]
                 continue
             error, text = value
             if error is None:
-                error = JobFailed(f"{_JOB_LABELS[job]}: {text.strip().splitlines()[-1]}")
+                error = JobFailed(text.strip().splitlines()[-1])
             if hasattr(error, "add_note"):
                 error.add_note(f"in the export process:\n{text}")
             out[job] = error

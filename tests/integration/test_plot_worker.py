@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import copy
+import json
+import os
+import warnings
 from pathlib import Path
 
 import pytest
@@ -97,3 +101,93 @@ def test_export_process_writes_what_the_serial_export_writes(result, tmp_path, m
     assert sheets[0].keys() == sheets[1].keys()
     for name in ("time_history", "summary", "parameters"):
         pd.testing.assert_frame_equal(sheets[0][name], sheets[1][name])
+
+
+def _partial(result):
+    broken = copy.copy(result)
+    broken.complete, broken.failure = False, "solver stopped: test"
+    return broken
+
+
+def test_a_partial_run_keeps_its_files_when_the_export_process_dies(result, tmp_path, monkeypatch):
+    from crashlab.export import tables, write_results
+
+    def die(result, path):
+        os._exit(9)  # the export process ends without a word (killed, out of memory)
+
+    monkeypatch.setattr(tables, "write_xlsx", die)  # the fork copies the patched module
+    files = write_results(_partial(result), tmp_path / "out", plots_enabled=False)
+    folder = tmp_path / "out"
+    assert {"scenario.resolved.yaml", "results.csv", "run.json"} <= set(files)
+    assert (folder / "results.csv").stat().st_size > 0
+    problems = json.loads((folder / "run.json").read_text("utf-8"))["export_problems"]
+    assert problems == [
+        f"{name}: ExportError: the export process died (exit code 9)"
+        for name in ("results.xlsx", "isomme")
+    ]
+
+
+class _Odd(Exception):
+    """An exception that pickles but does not unpickle (a keyword-only argument)."""
+
+    def __init__(self, *, why: str) -> None:
+        super().__init__(why)
+
+
+def test_an_exception_that_does_not_travel_is_recorded_by_its_text(result, tmp_path, monkeypatch):
+    from crashlab.export import JobFailed, tables, write_results
+
+    def odd(result, path):
+        raise _Odd(why="no ink")
+
+    monkeypatch.setattr(tables, "write_xlsx", odd)
+    write_results(_partial(result), tmp_path / "out", plots_enabled=False)
+    problems = json.loads((tmp_path / "out" / "run.json").read_text("utf-8"))["export_problems"]
+    assert len(problems) == 1 and problems[0].startswith("results.xlsx: ")
+    assert problems[0].endswith("_Odd: no ink") and "JobFailed" not in problems[0]
+    # a complete run: all or nothing, the job's failure raised in the parent
+    with pytest.raises(JobFailed, match="_Odd: no ink"):
+        write_results(result, tmp_path / "complete", plots_enabled=False)
+    assert not (tmp_path / "complete").exists()
+
+
+def test_jobs_run_here_when_the_export_process_fails_its_imports(result, tmp_path, monkeypatch):
+    import crashlab.export as export
+
+    def no_import(job):
+        raise ImportError(f"no module for {job}")
+
+    monkeypatch.setattr(export, "_prepare_job", no_import)  # the child's imports only
+    files = export.write_results(result, tmp_path / "out", plots_enabled=False)
+    assert {"results.xlsx", "isomme", "results.csv"} <= set(files)
+
+
+def test_jobs_run_here_when_the_fork_fails(result, tmp_path, monkeypatch):
+    import multiprocessing.process
+
+    import crashlab.export as export
+
+    def no_fork(self):
+        raise BlockingIOError(11, "Resource temporarily unavailable")
+
+    before = len(os.listdir("/proc/self/fd"))
+    monkeypatch.setattr(multiprocessing.process.BaseProcess, "start", no_fork)
+    worker = export.ExportWorker((export.XLSX_JOB,))
+    assert worker._process is None
+    assert len(os.listdir("/proc/self/fd")) == before  # its four pipe ends closed
+    files = export.write_results(result, tmp_path / "out", plots_enabled=False)
+    assert {"results.xlsx", "isomme", "results.csv"} <= set(files)
+
+
+def test_a_jobs_warning_reaches_the_parent(result, tmp_path, monkeypatch):
+    from crashlab.export import tables, write_results
+
+    original = tables.write_xlsx
+
+    def warn(result, path):
+        warnings.warn("column 7 was clipped", RuntimeWarning, stacklevel=1)
+        return original(result, path)
+
+    monkeypatch.setattr(tables, "write_xlsx", warn)
+    with pytest.warns(RuntimeWarning, match="column 7 was clipped"):
+        write_results(result, tmp_path / "out", plots_enabled=False)
