@@ -327,10 +327,12 @@ def hic(
     lag_max = int(reach.max())
     best, best_i, best_k = 0.0, -1, 0
     steps = np.diff(t)
-    if np.ptp(steps) <= UNIFORM_SPREAD * steps.mean():
-        # A uniform grid: every window of a lag lasts as long, so HIC = area^2.5 / d^1.5 is
-        # largest where the area is (one argmax per lag instead of a power of every window).
-        # The windows' durations differ by rounding only (< UNIFORM_SPREAD): HIC to 1.5x that.
+    longest = t[lag_max:] - t[: t.size - lag_max]
+    if np.ptp(steps) <= UNIFORM_SPREAD * steps.mean() and longest.max() <= limit:
+        # A uniform grid whose every window of up to lag_max samples fits the limit: the
+        # windows of a lag last as long (to rounding, < UNIFORM_SPREAD), so HIC = area^2.5 /
+        # d^1.5 is largest where the area is: one argmax per lag instead of a power of every
+        # window. Rounding of the durations can move HIC by 1.5x their spread at most.
         for lag in range(1, lag_max + 1):
             area = integral[lag:] - integral[:-lag]
             i = int(np.argmax(area))

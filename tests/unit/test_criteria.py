@@ -108,6 +108,30 @@ def test_hic_on_a_uniform_grid_equals_brute_force_over_all_pairs(seed):
     assert (got.t1, got.t2) == window
 
 
+def test_hic_where_only_some_windows_of_the_longest_length_fit():
+    # steps uniform to 0.9e-9 (inside UNIFORM_SPREAD): 0.5 ms, but 0.9e-9 longer from sample
+    # 100 to 140, and a limit between the two durations of a 30-sample window; a 50 g plateau
+    # (HIC wants the longest window) with a 0.1% bump where the windows are too long. The
+    # best window is 30 samples outside the bump, which an argmax of the area alone would miss.
+    dt = 0.5e-3
+    steps = np.full(199, dt)
+    steps[100:140] *= 1.0 + 0.9e-9
+    t = np.concatenate([[0.0], np.cumsum(steps)])
+    a = np.full(t.size, 50.0 * G0)
+    a[110:131] *= 1.001
+    window = 30 * dt * (1.0 + 0.45e-9) / (1.0 + 1e-9)  # hic() adds 1e-9 back
+    got = hic(t, a, max_window=window)
+    best = 0.0
+    for i in range(t.size):
+        for j in range(i + 1, t.size):
+            d = t[j] - t[i]
+            if d <= window * (1 + 1e-9):
+                mean = np.trapezoid(a[i : j + 1], t[i : j + 1]) / d / G0
+                best = max(best, d * mean**2.5)
+    assert got.value == pytest.approx(best, rel=1e-10)
+    assert got.t2 - got.t1 == pytest.approx(30 * dt, rel=1e-6)
+
+
 def test_hic36_is_at_least_hic15():
     t = grid(0.2)
     a = G0 * (60 * np.exp(-(((t - 0.05) / 0.01) ** 2)) + 25 * np.exp(-(((t - 0.09) / 0.02) ** 2)))
