@@ -958,7 +958,8 @@ def _leave(code: int) -> NoReturn:
     finally:
         for stream in (sys.stdout, sys.stderr):
             try:
-                stream.flush()
+                if stream is not None:  # None: started with that descriptor closed
+                    stream.flush()
             except (OSError, ValueError):  # a closed pipe: nothing more can reach it
                 pass
         os._exit(code)

@@ -81,3 +81,13 @@ def test_run_json_reports_the_visuals_as_run_json_records_them(invoke, outputs, 
     assert printed["visuals"] == status
     recorded = json.loads((Path(printed["folder"]) / "run.json").read_text("utf-8"))
     assert recorded["visuals"]["status"] == status
+
+
+def test_a_closed_stdout_is_no_crash(tmp_path: Path) -> None:
+    # started with descriptor 1 closed, sys.stdout is None: the exit must not trip over it
+    done = subprocess.run(
+        ["sh", "-c", 'exec 1>&-; exec "$0" -c "$1" --version', sys.executable, PROGRAM],
+        capture_output=True, text=True, cwd=tmp_path, timeout=120,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "Traceback" not in done.stderr
