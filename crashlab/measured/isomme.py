@@ -533,7 +533,7 @@ def _channel_file_lines(ch: IsoMmeChannel) -> list[str]:
 def format_values(values: np.ndarray) -> list[str]:
     """:func:`format_value` of every sample. An all-finite channel (the common case) is
     formatted by one ``%`` over the whole channel, about 4x faster than value by value; the
-    text is the same (tests/unit/test_export_isomme.py)."""
+    text is the same (tests/unit/test_measured_isomme.py)."""
     samples = values.tolist()
     if not np.isfinite(values).all():
         return [format_value(v) for v in samples]

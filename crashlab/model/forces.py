@@ -36,7 +36,7 @@ the signals are computed as before.
 
 from __future__ import annotations
 
-import functools
+import collections
 import hashlib
 import linecache
 import math
@@ -280,7 +280,7 @@ def _spring_code(w: _Writer, e: SpringElement, n: int) -> None:
     x1, y1, _, _ = w.point(e.point)
     if e.patch is not None:
         w.link(e.patch[0].tree, e.patch[0].link)  # the foot's frame, before the branches
-    w.line(f"# {e.name}")
+    w.line(f"# {e.name!r}")  # repr: a name is one line whatever it holds
     w.line(f"dx{n} = {_text(_sub(x1, x0))}")
     w.line(f"dy{n} = {_text(_sub(y1, y0))}")
     w.line(f"L{n} = sqrt(dx{n} * dx{n} + dy{n} * dy{n})")
@@ -331,14 +331,31 @@ def _road_code(w: _Writer, r: RoadElement, n: int) -> None:
     w.depth -= 1
 
 
-@functools.lru_cache(maxsize=64)
+CODE_CACHE_SIZE = 64  # compiled sources kept (a study's geometries beyond that recompile)
+_CODE_CACHE: collections.OrderedDict[str, tuple[str, types.CodeType]] = collections.OrderedDict()
+
+
 def _code(source: str, name: str) -> types.CodeType:
     """``source`` compiled (about 4 ms for a model's force function): a study's runs of one
-    geometry share the code, since the laws and their parameters are not written in it."""
+    geometry share the code, since the laws and their parameters are not written in it.
+
+    The source's lines are in ``linecache`` (tracebacks show them) as long as its code is
+    cached: an evicted code takes its lines along, so a long calibration over geometries keeps
+    at most CODE_CACHE_SIZE of them (about 60 kB each)."""
+    key = f"{name}\0{source}"
+    hit = _CODE_CACHE.get(key)
+    if hit is not None:
+        _CODE_CACHE.move_to_end(key)
+        return hit[1]
     digest = hashlib.sha1(source.encode()).hexdigest()[:12]
     filename = f"<crashlab.model.forces: {name} {digest}>"
+    code = compile(source, filename, "exec")
     linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
-    return compile(source, filename, "exec")
+    _CODE_CACHE[key] = (filename, code)
+    while len(_CODE_CACHE) > CODE_CACHE_SIZE:
+        _, (old_file, _) = _CODE_CACHE.popitem(last=False)
+        linecache.cache.pop(old_file, None)
+    return code
 
 
 def _compiled(source: str, name: str, namespace: dict) -> Callable:

@@ -252,3 +252,23 @@ def test_length_state_and_values_are_the_elements(model):
             assert tension == pytest.approx(_spring_expected(model, e, q, q_t)[0], rel=1e-12)
     for r in forces.roads:
         assert values[r.name] == r.force(0.5, *forces.points_function([r.wheel])(q, q_t)[0])
+
+
+def test_compiled_sources_keep_their_traceback_lines_only_while_cached(monkeypatch):
+    # a long calibration over geometries compiles a new source per geometry: the lines kept
+    # for tracebacks must go with the code the cache drops
+    import linecache
+
+    from crashlab.model import forces
+
+    monkeypatch.setattr(forces, "CODE_CACHE_SIZE", 3)
+    monkeypatch.setattr(forces, "_CODE_CACHE", type(forces._CODE_CACHE)())
+    names = []
+    for k in range(6):
+        code = forces._code(f"def f():\n    return {k}\n", "f")
+        names.append(code.co_filename)
+        assert code.co_filename in linecache.cache
+    assert len(forces._CODE_CACHE) == 3
+    assert [n in linecache.cache for n in names] == [False] * 3 + [True] * 3
+    # a hit returns the cached code, and keeps its lines
+    assert forces._code("def f():\n    return 5\n", "f").co_filename == names[-1]
