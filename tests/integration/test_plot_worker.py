@@ -113,6 +113,7 @@ def test_a_partial_run_keeps_its_files_when_the_export_process_dies(result, tmp_
     from crashlab.export import tables, write_results
 
     def die(result, path):
+        Path(path).parent.joinpath(".results.xlsx.tmp-0123abcd").write_bytes(b"PK half")
         os._exit(9)  # the export process ends without a word (killed, out of memory)
 
     monkeypatch.setattr(tables, "write_xlsx", die)  # the fork copies the patched module
@@ -120,6 +121,7 @@ def test_a_partial_run_keeps_its_files_when_the_export_process_dies(result, tmp_
     folder = tmp_path / "out"
     assert {"scenario.resolved.yaml", "results.csv", "run.json"} <= set(files)
     assert (folder / "results.csv").stat().st_size > 0
+    assert not [p.name for p in folder.iterdir() if p.name.startswith(".")]  # nothing half
     problems = json.loads((folder / "run.json").read_text("utf-8"))["export_problems"]
     assert problems == [
         f"{name}: ExportError: the export process died (exit code 9)"
