@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import json
 import os
+import threading
 import warnings
 from pathlib import Path
 
@@ -130,10 +131,13 @@ def test_a_partial_run_keeps_its_files_when_the_export_process_dies(result, tmp_
 
 
 class _Odd(Exception):
-    """An exception that pickles but does not unpickle (a keyword-only argument)."""
+    """An exception that cannot travel: it holds a lock (no pickler takes one; a keyword-only
+    argument alone is not enough once a library such as tblib, which Dask brings, has made
+    exceptions picklable in the process)."""
 
     def __init__(self, *, why: str) -> None:
         super().__init__(why)
+        self.handle = threading.Lock()
 
 
 def test_an_exception_that_does_not_travel_is_recorded_by_its_text(result, tmp_path, monkeypatch):
