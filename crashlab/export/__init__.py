@@ -15,8 +15,6 @@ import multiprocessing
 import multiprocessing.connection
 import os
 import pickle
-import re
-import shutil
 import signal
 import sys
 import threading
@@ -34,6 +32,7 @@ from crashlab.export.atomic import (
     atomic_path,
     atomic_write_bytes,
     atomic_write_text,
+    remove_unfinished,
 )
 from crashlab.export.tables import (
     CSV_FILE,
@@ -229,7 +228,7 @@ def write_results(
                     if strict:
                         raise
                     done = {job: error for job in worker.jobs}
-                    _remove_half_written(tmp)
+                    remove_unfinished(tmp)
             except BaseException:
                 worker.close()
                 raise
@@ -284,22 +283,6 @@ def write_results(
         if pid is None:
             files.wait_visuals()
     return files
-
-
-# the hidden names of crashlab's atomic writers (crashlab.export.atomic._temp_sibling)
-_HALF_WRITTEN = re.compile(r"^\..+\.(tmp|old)-[0-9a-f]{8}$")
-
-
-def _remove_half_written(folder: Path) -> None:
-    """Remove what a killed export process left half-written in ``folder`` (crashlab's own
-    results folder under construction): the atomic writers' hidden temporary files and
-    folders; their finished files stay."""
-    for entry in folder.iterdir():
-        if _HALF_WRITTEN.match(entry.name):
-            if entry.is_dir() and not entry.is_symlink():
-                shutil.rmtree(entry, ignore_errors=True)
-            else:
-                entry.unlink(missing_ok=True)
 
 
 def _can_fork() -> bool:

@@ -34,7 +34,9 @@ OWNER_FILE = ".crashlab-owner"
 # (crashlab.export.visuals). A folder is not replaced or removed while its lock is held.
 VISUALS_PENDING = "visuals.pending"
 VISUALS_WAIT = 300.0  # s: longest wait for another process's drawing (figures ~1 s, video ~3 s)
-_TEMP_DIR = re.compile(r"\..+\.tmp-[0-9a-f]{8}")
+# the names _temp_sibling gives: ``.<name>.<kind>-<8 hex>``
+_TEMP_DIR = re.compile(r"\..+\.tmp-[0-9a-f]{8}")  # a folder (or file) being built
+_TEMP_ANY = re.compile(r"\..+\.(tmp|old)-[0-9a-f]{8}")  # ... or one being swapped out
 
 try:  # POSIX; elsewhere temporary folders are not claimed, and never cleaned up
     import fcntl
@@ -207,6 +209,18 @@ def clean_stale_temporaries(parent: str | os.PathLike[str]) -> list[Path]:
         finally:
             os.close(fd)
     return removed
+
+
+def remove_unfinished(folder: Path) -> None:
+    """Remove from ``folder`` -- one crashlab is building, never another -- what its atomic
+    writers left unfinished when the process writing them was killed: their hidden
+    temporaries (``.<name>.tmp-*``, ``.<name>.old-*``). Finished files stay."""
+    for entry in folder.iterdir():
+        if _TEMP_ANY.fullmatch(entry.name):
+            if entry.is_dir() and not entry.is_symlink():
+                shutil.rmtree(entry, ignore_errors=True)
+            else:
+                entry.unlink(missing_ok=True)
 
 
 @contextmanager
