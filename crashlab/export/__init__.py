@@ -178,7 +178,7 @@ def write_results(
         and not wait_visuals
         and strict
         and visuals.can_detach()
-        and os.environ.get("CRASHLAB_SERIAL_EXPORT", "") in ("", "0")  # "draw in-process"
+        and not _serial_export()
     )
 
     def attempt(label: str, write: Callable[[], Any]) -> Any:
@@ -187,7 +187,7 @@ def write_results(
         try:
             return write()
         except Exception as error:  # noqa: BLE001 - recorded in run.json, the rest goes on
-            result.export_problems.append(f"{label}: {type(error).__name__}: {error}")
+            result.export_problems.append(_problem(label, error))
             return None
 
     started = time.perf_counter()
@@ -202,13 +202,7 @@ def write_results(
                 plot_worker = None
             worker = plot_worker if plot_worker is not None else ExportWorker(jobs)
             try:
-                try:
-                    worker.submit(result, tmp)
-                except Exception:  # noqa: BLE001 - e.g. the child died on its imports
-                    worker.close()
-                    # the jobs then run here, and raise (or record) their own errors
-                    worker = ExportWorker(jobs, fork=False)
-                    worker.submit(result, tmp)
+                worker.submit(result, tmp)
                 # Module-attribute calls (not names imported above) so a monkeypatched writer
                 # is the one used -- the atomicity tests rely on that.
                 written = [
@@ -219,10 +213,6 @@ def write_results(
                     attempt(CSV_FILE, lambda: tables.write_csv(result, tmp / CSV_FILE)),
                 ]
                 try:
-                    done = worker.wait_jobs()
-                except WorkerFailed:  # before any job: the jobs run here instead
-                    worker = ExportWorker(jobs, fork=False)
-                    worker.submit(result, tmp)
                     done = worker.wait_jobs()
                 except ExportError as error:  # the process died, or took too long
                     if strict:
@@ -236,9 +226,7 @@ def write_results(
                 if isinstance(outcome, BaseException):
                     if strict:
                         raise outcome
-                    # a JobFailed carries the job's own "Type: message" text
-                    kind = "" if isinstance(outcome, JobFailed) else f"{type(outcome).__name__}: "
-                    result.export_problems.append(f"{_JOB_LABELS[job]}: {kind}{outcome}")
+                    result.export_problems.append(_problem(job, outcome))
             for job in (XLSX_JOB, ISOMME_JOB):  # after the YAML and the CSV, in this order
                 outcome = done.get(job)
                 if isinstance(outcome, list):
@@ -285,13 +273,26 @@ def write_results(
     return files
 
 
+def _problem(label: str, error: BaseException) -> str:
+    """A partial run's line for a file it could not write: ``"<file>: <Type>: <message>"``
+    (a JobFailed already is "Type: message", the text of an exception that could not travel)."""
+    if isinstance(error, JobFailed):
+        return f"{label}: {error}"
+    return f"{label}: {type(error).__name__}: {error}"
+
+
+def _serial_export() -> bool:
+    """``CRASHLAB_SERIAL_EXPORT`` set (not 0): everything written and drawn in-process."""
+    return os.environ.get("CRASHLAB_SERIAL_EXPORT", "") not in ("", "0")
+
+
 def _can_fork() -> bool:
     # fork is cheap and needs no re-import of crashlab; not on macOS/Windows, not inside
     # daemonic processes (which may not have children), not when the user asks for serial
     return (
         sys.platform.startswith("linux")
         and not multiprocessing.current_process().daemon
-        and os.environ.get("CRASHLAB_SERIAL_EXPORT", "") in ("", "0")
+        and not _serial_export()
     )
 
 
@@ -334,13 +335,13 @@ def visuals_wanted(scenario: Any) -> bool:
     )
 
 
-# The jobs an ExportWorker can do in its second process. Measured on rear_33kmh (2 cores):
+# The jobs an ExportWorker can do in its second process, named as the file (or, for the
+# visuals, "plots") a partial run's export_problems then names. On rear_33kmh (2 cores):
 # the parent's YAML + CSV + run.json take ~0.33 s, the worker's spreadsheet + ISO-MME ~0.28 s.
 XLSX_JOB = XLSX_FILE  # the spreadsheet (openpyxl ~0.25 s to import, ~0.2 s to write)
 ISOMME_JOB = ISOMME_FOLDER  # the ISO-MME test (~0.07 s)
 VISUALS_JOB = "plots"  # the figures, animation and report page (matplotlib ~0.35 s)
-# a job's failure in a partial run's export_problems is labelled as the in-process writers were
-_JOB_LABELS = {XLSX_JOB: XLSX_FILE, ISOMME_JOB: ISOMME_FOLDER, VISUALS_JOB: "plots"}
+_JOBS = (XLSX_JOB, ISOMME_JOB, VISUALS_JOB)
 
 
 def _prepare_job(job: str) -> None:
@@ -363,11 +364,6 @@ def _run_job(job: str, result: RunResult, folder: Path) -> list[Path]:
         isomme.write_result_isomme(result, folder / ISOMME_FOLDER)
         return [folder / ISOMME_FOLDER]
     return _write_plots(result, folder)
-
-
-class WorkerFailed(ExportError):
-    """The export process failed before any job (e.g. on an import): the jobs can still run
-    in-process."""
 
 
 class JobFailed(Exception):
@@ -408,14 +404,13 @@ class ExportWorker:
 
     TIMEOUT = 300.0  # s: PNGs ~0.3 s, an animation ~2 s; a child that takes this long is stuck
 
-    def __init__(self, jobs: Sequence[str] = (VISUALS_JOB,), *, fork: bool = True) -> None:
-        unknown = [j for j in jobs if j not in _JOB_LABELS]
-        if unknown or not jobs:
-            raise ValueError(f"ExportWorker jobs must be some of {list(_JOB_LABELS)}: {jobs}")
+    def __init__(self, jobs: Sequence[str] = (VISUALS_JOB,)) -> None:
+        if not jobs or any(j not in _JOBS for j in jobs):
+            raise ValueError(f"ExportWorker jobs must be some of {list(_JOBS)}: {jobs}")
         self.jobs = tuple(jobs)
         self._job: tuple[RunResult, Path] | None = None
         self._process = None
-        if not (fork and _can_fork()):
+        if not _can_fork():
             return
         context = multiprocessing.get_context("fork")
         # Pipe(duplex=False) returns (receiving end, sending end)
@@ -501,29 +496,52 @@ class ExportWorker:
                 pass
 
     def submit(self, result: RunResult, folder: Path) -> None:
-        """Start the jobs on ``result``, writing into ``folder``."""
+        """Start the jobs on ``result``, writing into ``folder``. A child that cannot take
+        them (it died on its imports; a result that does not pickle) is stopped, and the
+        jobs run in-process at ``wait_jobs()``."""
         self._job = (result, Path(folder))
-        if self._process is not None:
+        if self._process is None:
+            return
+        try:
             # the result travels pickled (a few MB, milliseconds)
             self._to_child.send((result, str(folder)))
-            self._to_child.close()
+        except Exception:  # noqa: BLE001 - the jobs then run here, with their own errors
+            self._in_process()
+            return
+        self._to_child.close()
+
+    def _in_process(self) -> None:
+        """Stop the child (it has written nothing) and do the jobs here from now on."""
+        self._to_child.close()
+        self._process.join(timeout=5.0)
+        if self._process.is_alive():
+            self._process.terminate()
+            self._process.join()
+        self._from_child.close()
+        self._process = None
+
+    def _run_here(self) -> dict[str, list[Path] | BaseException]:
+        assert self._job is not None
+        out: dict[str, list[Path] | BaseException] = {}
+        for job in self.jobs:
+            try:
+                out[job] = _run_job(job, *self._job)
+            except Exception as error:  # noqa: BLE001 - returned, as from the child
+                out[job] = error
+        return out
 
     def wait_jobs(self) -> dict[str, list[Path] | BaseException]:
         """Each job's written paths, or the exception it raised (in job order).
 
+        A child that failed before any job (on its imports) leaves them to this process.
+
         Raises:
-            ExportError: the process died, failed before its jobs, or took TIMEOUT.
+            ExportError: the process died mid-job, or took TIMEOUT.
         """
         if self._job is None:
             raise ExportError("ExportWorker.wait() without submit()")
         if self._process is None:
-            out: dict[str, list[Path] | BaseException] = {}
-            for job in self.jobs:
-                try:
-                    out[job] = _run_job(job, *self._job)
-                except Exception as error:  # noqa: BLE001 - returned, as from the child
-                    out[job] = error
-            return out
+            return self._run_here()
         ready = multiprocessing.connection.wait(
             [self._from_child, self._process.sentinel], timeout=self.TIMEOUT
         )
@@ -541,10 +559,11 @@ class ExportWorker:
             self.close()
             raise ExportError(f"the export process's reply could not be read: {error}") from None
         self._process.join()
-        if status != "ok":  # the child failed before any job (its imports)
-            _, text = payload
-            raise WorkerFailed(f"the export process failed: {text.strip().splitlines()[-1]}")
-        out = {}
+        if status != "ok":  # the child failed before any job (its imports): the jobs run here
+            self._from_child.close()
+            self._process = None
+            return self._run_here()
+        out: dict[str, list[Path] | BaseException] = {}
         for job, (state, value, caught) in payload.items():
             _rewarn(caught)
             if state == "ok":
