@@ -404,17 +404,10 @@ def _run_with_status(
     wait_visuals: bool = True,
 ):
     """``pipeline.run`` with a spinner on an interactive stderr (never in pipes or tests)."""
-    if not quiet and sys.stderr.isatty():
-        from rich.console import Console
-
-        console = Console(stderr=True)
-        with console.status(f"Simulating {scenario} ..."):
-            return pipeline.run(
-                scenario, out=out, overrides=overrides, name=name, wait_visuals=wait_visuals
-            )
-    return pipeline.run(
-        scenario, out=out, overrides=overrides, name=name, wait_visuals=wait_visuals
-    )
+    with _status(f"Simulating {scenario} ...", quiet):
+        return pipeline.run(
+            scenario, out=out, overrides=overrides, name=name, wait_visuals=wait_visuals
+        )
 
 
 @app.command()
