@@ -33,7 +33,11 @@ OWNER_FILE = ".crashlab-owner"
 # Inside a results folder whose visuals a detached process still draws; locked by that process
 # (crashlab.export.visuals). A folder is not replaced or removed while its lock is held.
 VISUALS_PENDING = "visuals.pending"
-VISUALS_WAIT = 300.0  # s: longest wait for another process's drawing (figures ~1 s, video ~3 s)
+# A detached drawing is stopped after DRAW_TIMEOUT and killed RECORD_GRACE later if recording
+# its failure hangs (crashlab.export.visuals); a later run waits as long as it can hold the lock.
+DRAW_TIMEOUT = 300.0  # s (figures ~1 s, video ~3 s here)
+RECORD_GRACE = 30  # s
+VISUALS_WAIT = DRAW_TIMEOUT + RECORD_GRACE  # s: longest wait for another process's drawing
 # the names _temp_sibling gives: ``.<name>.<kind>-<8 hex>``
 _TEMP_DIR = re.compile(r"\..+\.tmp-[0-9a-f]{8}")  # a folder (or file) being built
 _TEMP_ANY = re.compile(r"\..+\.(tmp|old)-[0-9a-f]{8}")  # ... or one being swapped out
@@ -136,15 +140,28 @@ def _release(folder: Path, fd: int | None) -> None:
         os.close(fd)
 
 
-def visuals_being_drawn(folder: Path) -> bool:
-    """Whether a live process holds the lock on ``folder``'s visuals marker."""
+MARKER_ABSENT, MARKER_FREE, MARKER_HELD = "absent", "free", "held"
+
+
+def visuals_marker(folder: Path, dir_fd: int | None = None) -> str:
+    """The state of ``folder``'s visuals marker: MARKER_HELD (a live process draws),
+    MARKER_FREE (there, but its process is gone) or MARKER_ABSENT. ``dir_fd``: the folder's
+    open descriptor, to probe that folder even if another has since taken its path."""
     if fcntl is None:
-        return False
+        return MARKER_ABSENT
     try:
-        fd = os.open(folder / VISUALS_PENDING, os.O_RDONLY | os.O_NOFOLLOW)
+        if dir_fd is None:
+            fd = os.open(folder / VISUALS_PENDING, os.O_RDONLY | os.O_NOFOLLOW)
+        else:
+            fd = os.open(VISUALS_PENDING, os.O_RDONLY | os.O_NOFOLLOW, dir_fd=dir_fd)
     except OSError:
-        return False
-    return lock_held_elsewhere(fd)
+        return MARKER_ABSENT
+    return MARKER_HELD if lock_held_elsewhere(fd) else MARKER_FREE
+
+
+def visuals_being_drawn(folder: Path, dir_fd: int | None = None) -> bool:
+    """Whether a live process holds the lock on ``folder``'s visuals marker."""
+    return visuals_marker(folder, dir_fd) == MARKER_HELD
 
 
 def lock_held_elsewhere(fd: int) -> bool:
@@ -159,12 +176,15 @@ def lock_held_elsewhere(fd: int) -> bool:
     return False
 
 
-def wait_for_visuals(folder: Path, timeout: float = VISUALS_WAIT) -> bool:
-    """Wait until no process draws into ``folder`` any more; False if ``timeout`` [s] passed."""
-    deadline = time.monotonic() + timeout
+def wait_for_visuals(
+    folder: Path, timeout: float | None = VISUALS_WAIT, dir_fd: int | None = None
+) -> bool:
+    """Wait until no process draws into ``folder`` any more (None: however long it takes);
+    False if ``timeout`` [s] passed. ``dir_fd`` as in :func:`visuals_marker`."""
+    deadline = None if timeout is None else time.monotonic() + timeout
     delay = 0.005
-    while visuals_being_drawn(folder):
-        if time.monotonic() > deadline:
+    while visuals_being_drawn(folder, dir_fd):
+        if deadline is not None and time.monotonic() > deadline:
             return False
         time.sleep(delay)
         delay = min(2 * delay, 0.1)

@@ -38,13 +38,24 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from crashlab.errors import ExportError
-from crashlab.export.atomic import VISUALS_PENDING, atomic_write_text, fcntl, lock_held_elsewhere
+from crashlab.export.atomic import (
+    DRAW_TIMEOUT,
+    MARKER_ABSENT,
+    MARKER_HELD,
+    RECORD_GRACE,
+    RESULTS_MARKER,
+    VISUALS_PENDING,
+    atomic_write_text,
+    fcntl,
+    visuals_marker,
+    wait_for_visuals,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from crashlab.result import RunResult
 
 VISUALS_ERROR = "visuals.error"  # the drawing process's traceback, when it failed
-RUN_FILE = "run.json"
+RUN_FILE = RESULTS_MARKER
 PENDING, COMPLETE, FAILED, ABANDONED, NONE = "pending", "complete", "failed", "abandoned", "none"
 
 
@@ -105,8 +116,6 @@ def detach(
     return int(text)
 
 
-DRAW_TIMEOUT = 300.0  # s: as ExportWorker.TIMEOUT (PNGs ~0.6 s, an animation ~3 s here)
-RECORD_GRACE = 30  # s to record a timed-out drawing as failed before the process is killed
 
 
 def _timed_out(signum, frame) -> None:  # pragma: no cover - runs in the detached process
@@ -226,30 +235,27 @@ def _update_run_json(folder: Path, record: dict[str, Any]) -> None:
 def visuals_status(folder: str | os.PathLike[str]) -> str:
     """``pending`` (being drawn), ``complete``, ``failed``, ``abandoned`` (the drawing process
     died) or ``none`` (no visuals asked, or a folder from before this record existed)."""
-    return _status(Path(folder), None)
+    return _status(Path(folder), None)[0]
 
 
-def _status(folder: Path, dir_fd: int | None) -> str:
-    def opener(name: str, flags: int) -> int:
+def _status(folder: Path, dir_fd: int | None) -> tuple[str, dict[str, Any]]:
+    """The status and, once the drawing is over, run.json's visuals record ({} otherwise)."""
+    marker = visuals_marker(folder, dir_fd)
+    if marker == MARKER_HELD:
+        return PENDING, {}
+    try:
         if dir_fd is None:
-            return os.open(folder / name, flags)
-        return os.open(name, flags, dir_fd=dir_fd)
-
-    try:
-        fd = opener(VISUALS_PENDING, os.O_RDONLY)
-    except FileNotFoundError:
-        fd = None
-    if fd is not None and lock_held_elsewhere(fd):
-        return PENDING
-    try:
-        with os.fdopen(opener(RUN_FILE, os.O_RDONLY), encoding="utf-8") as file:
-            info = json.load(file)
+            fd = os.open(folder / RUN_FILE, os.O_RDONLY)
+        else:
+            fd = os.open(RUN_FILE, os.O_RDONLY, dir_fd=dir_fd)
+        with os.fdopen(fd, encoding="utf-8") as file:
+            record = json.load(file).get("visuals") or {}
     except (OSError, ValueError):
-        return ABANDONED if fd is not None else NONE
-    status = (info.get("visuals") or {}).get("status", NONE)
+        return (NONE if marker == MARKER_ABSENT else ABANDONED), {}
+    status = record.get("status", NONE)
     if status == PENDING:  # the marker went, or its lock is free, and nothing was recorded
-        return ABANDONED
-    return status
+        return ABANDONED, record
+    return status, record
 
 
 class Visuals:
@@ -273,7 +279,7 @@ class Visuals:
         """As :func:`visuals_status`, for the folder this handle was made for."""
         if self._dir_fd is None:
             raise ExportError("Visuals handle used after close()")
-        return _status(self.folder, self._dir_fd)
+        return _status(self.folder, self._dir_fd)[0]
 
     def done(self) -> bool:
         """True once the drawing process has finished (or died)."""
@@ -286,19 +292,14 @@ class Visuals:
             ExportError: the drawing failed (its message; the traceback is in
                 ``visuals.error``), the process died, or ``timeout`` [s] passed.
         """
-        deadline = None if timeout is None else time.monotonic() + timeout
-        delay = 0.005
-        while self.status() == PENDING:
-            if deadline is not None and time.monotonic() > deadline:
-                raise ExportError(
-                    f"{self.folder}: the visuals were not drawn within {timeout:g} s "
-                    f"(process {self.pid})"
-                )
-            time.sleep(delay)
-            delay = min(2 * delay, 0.1)
-        info = self._run_json()
-        record = info.get("visuals") or {}
-        status = self.status()
+        if self._dir_fd is None:
+            raise ExportError("Visuals handle used after close()")
+        if not wait_for_visuals(self.folder, timeout, self._dir_fd):
+            raise ExportError(
+                f"{self.folder}: the visuals were not drawn within {timeout:g} s "
+                f"(process {self.pid})"
+            )
+        status, record = _status(self.folder, self._dir_fd)
         if status == COMPLETE:
             return [self.folder / name for name in record.get("files", [])]
         if status == FAILED:
@@ -315,10 +316,3 @@ class Visuals:
         """Release the folder descriptor (the drawing goes on)."""
         self.__del__()
 
-    def _run_json(self) -> dict[str, Any]:
-        assert self._dir_fd is not None
-        try:
-            with os.fdopen(os.open(RUN_FILE, os.O_RDONLY, dir_fd=self._dir_fd)) as file:
-                return json.load(file)
-        except (OSError, ValueError) as exc:
-            raise ExportError(f"{self.folder}: cannot read {RUN_FILE}: {exc}") from exc
