@@ -364,13 +364,6 @@ class Assembly:
             )
         )
 
-    def fixed_marker(self, point: np.ndarray) -> int:
-        """Marker on the ground at ``point`` (model frame) [m]."""
-        mbs = self.mbs  # creates the ground with the trees
-        return mbs.AddMarker(
-            eii.MarkerBodyPosition(bodyNumber=self._ground, localPosition=v3(point))
-        )
-
     def coordinate_marker(self, tree: str, link: str) -> int:
         """Marker on the joint coordinate of ``link`` of ``tree``."""
         return self.mbs.AddMarker(
@@ -415,10 +408,8 @@ class Assembly:
         self.laws[name] = law
 
     def _check_forces(self, name: str) -> None:
-        self._check_open()
-        self.mbs  # noqa: B018 (forces come after bodies: the trees are closed)
-        if name in self.laws:
-            raise ModelError(f"two parts add a force element named {name!r}")
+        self._close_bodies()  # forces come after bodies: the trees are closed
+        self._unique(name, self.laws, "force element")
 
     def add_contact(
         self,

@@ -384,10 +384,8 @@ class ForceElements:
         self.springs: list[SpringElement] = []
         self.roads: list[RoadElement] = []
         self.settling_key = settling_key
-        self.object_number: int | None = None
         self._plan: dict[str, tuple] = {}
         self.size = 0
-        self.source = ""  # the generated force function's Python code
         self._lengths: dict[str, Callable] = {}
         self._force: Callable | None = None
 
@@ -428,7 +426,7 @@ class ForceElements:
         if not self.springs and not self.roads:
             return
         force = self._model_function()
-        self.object_number = mbs.AddObject(
+        mbs.AddObject(
             eii.ObjectGenericODE2(
                 name="force_elements",
                 nodeNumbers=[tree_nodes[name] for name in self.trees],
@@ -480,8 +478,6 @@ class ForceElements:
             f"    return [{result}]",
         ]
         source = "\n".join([*header, *w.lines, *footer, ""])
-        if springs is self.springs and roads is self.roads:
-            self.source = source
         return _compiled(source, "force", namespace)
 
     def points_function(self, anchors: list[Anchor]) -> Callable:
