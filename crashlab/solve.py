@@ -7,8 +7,10 @@ with Exudyn's implicit generalized-alpha or trapezoidal rule, or an explicit Run
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time as wallclock
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import exudyn as exu
@@ -139,7 +141,10 @@ def settle(model: CrashModel, method: str = "static") -> dict[str, np.ndarray]:
             settings.timeIntegration.numberOfSteps = 500
             settings.timeIntegration.generalizedAlpha.spectralRadius = 0.5
             try:
-                ok = mbs.SolveDynamic(settings, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+                with no_allocation_warning():
+                    ok = mbs.SolveDynamic(
+                        settings, solverType=exu.DynamicSolverType.GeneralizedAlpha
+                    )
             except Exception:  # Exudyn's own solver errors: reported below as ours
                 ok = False
     finally:
@@ -400,11 +405,7 @@ def solve(model: CrashModel) -> RawSolution:
     # generalized-alpha only: with Exudyn's index-2 trapezoidal rule (the sleds) a change of
     # step leaves the prescribed sled velocity up to 2e-4 m/s off its pulse (measured), and the
     # sleds' 1 ms step is converged without it (tests/integration/test_convergence.py)
-    if (
-        sc["solver.method"] == "generalized_alpha"
-        and TOUCH_CONTACT in model.forces.names
-        and TOUCH_CONTACT in model.laws
-    ):
+    if sc["solver.method"] == "generalized_alpha" and TOUCH_CONTACT in model.laws:
         law = model.laws[TOUCH_CONTACT]
         touch = (TOUCH_CONTACT, law.reference, law.width)
     stepper = _EventStepper(controller, sc["solver.step"], enabled=implicit, touch=touch)
@@ -504,22 +505,30 @@ def run_dynamic(
     that Exudyn reported as a solver error is raised as KeyboardInterrupt again."""
     t1 = wallclock.perf_counter()
     failure = None
-    # Exudyn warns on stdout ("large amount of memory allocations ... solver may be slow") when
-    # a solve allocates in every step: crashlab's force elements return their generalized
-    # forces as a new list per call by design (their cost is measured, benchmarks/), and the
-    # line broke the JSON of `crashlab validate --json` at fine steps. Off for this solve only.
-    threshold = exu_solver.solverCheckMemoryAllocationsThreshold
-    exu_solver.solverCheckMemoryAllocationsThreshold = math.inf
     try:
-        ok = mbs.SolveDynamic(settings, solverType=solver_type)
+        with no_allocation_warning():
+            ok = mbs.SolveDynamic(settings, solverType=solver_type)
     except Exception as error:  # Exudyn raises plain RuntimeError/ValueError on divergence
         if "KeyboardInterrupt" in str(error):
             # Ctrl-C lands in a user function; Exudyn reports it as a solver error
             raise KeyboardInterrupt from None
         ok, failure = False, f"solver stopped: {error}"
+    return ok, failure, wallclock.perf_counter() - t1
+
+
+@contextlib.contextmanager
+def no_allocation_warning() -> Iterator[None]:
+    """Exudyn's dynamic solvers warn on stdout ("large amount of memory allocations ... solver
+    may be slow") when a solve allocates in every step. crashlab's force elements return their
+    generalized forces as a new list per call by design (their cost is measured, benchmarks/),
+    and the line broke the JSON of `crashlab validate --json` at fine steps: off inside, as it
+    was outside afterwards. Every crashlab SolveDynamic runs inside."""
+    threshold = exu_solver.solverCheckMemoryAllocationsThreshold
+    exu_solver.solverCheckMemoryAllocationsThreshold = math.inf
+    try:
+        yield
     finally:
         exu_solver.solverCheckMemoryAllocationsThreshold = threshold
-    return ok, failure, wallclock.perf_counter() - t1
 
 
 def end_of_run(
