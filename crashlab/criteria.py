@@ -325,36 +325,32 @@ def hic(
     # the longest window in samples: the largest index gap whose duration fits the limit
     reach = np.searchsorted(t, t + limit, side="right") - 1 - np.arange(t.size)
     lag_max = int(reach.max())
-    best, best_i, best_k = 0.0, -1, 0
     steps = np.diff(t)
     longest = t[lag_max:] - t[: t.size - lag_max]
-    if np.ptp(steps) <= UNIFORM_SPREAD * steps.mean() and longest.max() <= limit:
-        # A uniform grid whose every window of up to lag_max samples fits the limit: the
-        # windows of a lag last as long (to rounding, < UNIFORM_SPREAD), so HIC = area^2.5 /
-        # d^1.5 is largest where the area is: one argmax per lag instead of a power of every
-        # window. Rounding of the durations can move HIC by 1.5x their spread at most.
-        for lag in range(1, lag_max + 1):
-            area = integral[lag:] - integral[:-lag]
+    # A uniform grid whose every window of up to lag_max samples fits the limit: the windows
+    # of a lag last as long (to rounding, < UNIFORM_SPREAD), so HIC = area^2.5 / d^1.5 is
+    # largest where the area is: one argmax per lag instead of a power of every window.
+    # Rounding of the durations can move HIC by 1.5x their spread at most.
+    uniform = np.ptp(steps) <= UNIFORM_SPREAD * steps.mean() and longest.max() <= limit
+    best, best_i, best_k = 0.0, -1, 0
+    for lag in range(1, lag_max + 1):
+        area = integral[lag:] - integral[:-lag]
+        if uniform:
             i = int(np.argmax(area))
             duration = t[i + lag] - t[i]
-            if area[i] > 0.0 and duration <= limit:
-                value = float(duration * (area[i] / duration) ** 2.5)
-                if value > best:
-                    best, best_i, best_k = value, i, lag
-        if best_i < 0:
-            return HicResult(0.0, float("nan"), float("nan"))
-        return HicResult(best, float(t[best_i]), float(t[best_i + best_k]))
-    for lag in range(1, lag_max + 1):
-        duration = t[lag:] - t[:-lag]
-        area = integral[lag:] - integral[:-lag]
-        fits = (duration <= limit) & (area > 0.0)
-        if not fits.any():
-            continue
-        with np.errstate(divide="ignore", invalid="ignore"):
-            value = np.where(fits, duration * (area / duration) ** 2.5, 0.0)
-        i = int(np.argmax(value))
-        if value[i] > best:
-            best, best_i, best_k = float(value[i]), i, lag
+            fits = area[i] > 0.0 and duration <= limit
+            value = float(duration * (area[i] / duration) ** 2.5) if fits else 0.0
+        else:
+            durations = t[lag:] - t[:-lag]
+            window_fits = (durations <= limit) & (area > 0.0)
+            if not window_fits.any():
+                continue
+            with np.errstate(divide="ignore", invalid="ignore"):
+                values = np.where(window_fits, durations * (area / durations) ** 2.5, 0.0)
+            i = int(np.argmax(values))
+            value = float(values[i])
+        if value > best:
+            best, best_i, best_k = value, i, lag
     if best_i < 0:
         return HicResult(0.0, float("nan"), float("nan"))
     return HicResult(best, float(t[best_i]), float(t[best_i + best_k]))
