@@ -242,9 +242,9 @@ def write_results(
             elif detached:
                 # the marker is locked before the folder is swapped in: from its first moment
                 # in place, the folder says (and a later run sees) that it is being drawn
-                written.append(visuals.write_marker(tmp))
                 held.append(os.open(tmp, os.O_RDONLY | os.O_DIRECTORY))
-                held.append(visuals.lock_marker(tmp))
+                held.append(visuals.claim_marker(tmp))
+                written.append(tmp / visuals.VISUALS_PENDING)
                 state = {"status": "pending"}
             written = [p for p in written if p is not None]
             # run.json last: it lists the other files and marks the folder as crashlab results.

@@ -116,19 +116,27 @@ def _check_replaceable(path: Path, is_earlier: Callable[[Path], bool]) -> None:
         )
 
 
-def _claim(folder: Path) -> int | None:
-    """Create and lock ``folder``'s owner file; the descriptor holds the lock (None: no flock)."""
+def claim_file(path: Path, text: str) -> int | None:
+    """Create ``path`` holding ``text`` and ``flock`` it; the returned descriptor holds the
+    lock (None, and no file, on a file system without locks). Only for a file in a folder
+    crashlab is building: nobody else can have it."""
     if fcntl is None:
         return None
-    fd = os.open(folder / OWNER_FILE, os.O_CREAT | os.O_RDWR, 0o644)
+    fd = os.open(path, os.O_CREAT | os.O_RDWR, 0o644)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)  # fresh folder: nobody else has it
-    except OSError:  # a file system without locks: leave the folder unclaimed (never cleaned)
+    except OSError:  # a file system without locks
         os.close(fd)
-        (folder / OWNER_FILE).unlink(missing_ok=True)
+        path.unlink(missing_ok=True)
         return None
-    os.write(fd, f"{os.getpid()}\n".encode())  # for a curious reader; the lock is what counts
+    os.write(fd, text.encode())  # for a curious reader; the lock is what counts
     return fd
+
+
+def _claim(folder: Path) -> int | None:
+    """Create and lock ``folder``'s owner file (None: no flock; the folder is then never
+    cleaned up by another run)."""
+    return claim_file(folder / OWNER_FILE, f"{os.getpid()}\n")
 
 
 def _release(folder: Path, fd: int | None) -> None:

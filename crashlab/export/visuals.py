@@ -46,6 +46,7 @@ from crashlab.export.atomic import (
     RESULTS_MARKER,
     VISUALS_PENDING,
     atomic_write_text,
+    claim_file,
     fcntl,
     visuals_marker,
     wait_for_visuals,
@@ -64,24 +65,18 @@ def can_detach() -> bool:
     return fcntl is not None and os.path.isdir("/proc/self/fd")
 
 
-def write_marker(folder: Path) -> Path:
-    """Create ``folder/visuals.pending`` (what it means, for a reader who finds it)."""
-    return atomic_write_text(
+def claim_marker(folder: Path) -> int:
+    """Create ``folder/visuals.pending`` (what it means, for a reader who finds it) and lock
+    it; the returned descriptor holds the lock. Raises OSError where files cannot be locked
+    (``can_detach`` is False there)."""
+    fd = claim_file(
         folder / VISUALS_PENDING,
         "The figures, animation and report page of this run are still being drawn by a\n"
         "background process; this file goes when they are done (run.json 'visuals' then says\n"
         "complete or failed). If it stays, that process died: run the scenario again.\n",
     )
-
-
-def lock_marker(folder: Path) -> int:
-    """Open and ``flock`` the marker in ``folder``; the descriptor holds the lock."""
-    fd = os.open(folder / VISUALS_PENDING, os.O_RDWR)
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)  # a fresh marker: nobody else has it
-    except OSError:
-        os.close(fd)
-        raise
+    if fd is None:
+        raise OSError(f"cannot lock {folder / VISUALS_PENDING}")
     return fd
 
 
