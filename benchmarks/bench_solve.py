@@ -17,29 +17,11 @@ the passive model. A last section profiles one crashlab solve with Exudyn's own 
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
-import subprocess
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-PLAIN = ROOT / "benchmarks" / "plain_exudyn_rear_33kmh.py"
-SCENARIO = ROOT / "scenarios" / "rear_33kmh.yaml"
-
-CHILD = """
-import json, sys, time
-from crashlab.model.build import build_model
-from crashlab.scenario import load_scenario
-from crashlab.solve import solve
-model = build_model(load_scenario(sys.argv[1], sys.argv[2:]))
-cpu, wall = time.process_time(), time.perf_counter()
-raw = solve(model)
-cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
-print(json.dumps({"cpu": cpu, "wall": wall, "settle": raw.wall_times["settle"],
-                  "impact": raw.wall_times["solve"], "stats": raw.stats}))
-"""
+from bench_speed import ROOT, SCENARIO, crashlab_solve_cpu, plain, run_child
 
 PROFILE = """
 import sys
@@ -62,29 +44,8 @@ def load() -> float:
 
 
 def peer() -> dict:
-    out = subprocess.run(
-        [sys.executable, str(PLAIN), "--newton", "modified"],
-        capture_output=True,
-        text=True,
-        check=True,
-    )
-    info = json.loads(out.stdout.strip().splitlines()[-1])
+    info = plain("modified")
     return {"cpu": info["solve_cpu"], "wall": info["solve"], "settle": info["settle"]}
-
-
-def crashlab(source: Path | None, overrides: list[str], code: str = CHILD) -> str:
-    env = dict(os.environ)
-    if source is not None:
-        env["PYTHONPATH"] = str(source)
-    out = subprocess.run(
-        [sys.executable, "-c", code, str(SCENARIO), *overrides],
-        capture_output=True,
-        text=True,
-        check=True,
-        env=env,
-        cwd=source or ROOT,  # ``source``: its crashlab, not the repository's
-    )
-    return out.stdout
 
 
 def main() -> None:
@@ -110,7 +71,7 @@ def main() -> None:
         for who, source in (("after", None), ("before", before)):
             if who == "before" and before is None:
                 continue
-            r = json.loads(crashlab(source, args.overrides).strip().splitlines()[-1])
+            r = crashlab_solve_cpu(source, source or ROOT, args.overrides)
             r["load"] = load()
             rows[who].append(r)
             print(
@@ -139,7 +100,7 @@ def main() -> None:
         f" {statistics.median(p['wall'] for p in rows['peer']):.3f} s"
     )
     print(f"load at end {load():.2f}\n\nExudyn's timers, one crashlab solve (impact phase):")
-    print(crashlab(None, args.overrides, PROFILE))
+    print(run_child(PROFILE, None, ROOT, [str(SCENARIO), *args.overrides]))
 
 
 if __name__ == "__main__":

@@ -96,30 +96,38 @@ import json, sys, time
 from crashlab.model.build import build_model
 from crashlab.scenario import load_scenario
 from crashlab.solve import solve
-sc = load_scenario(sys.argv[1])
-model = build_model(sc)
+model = build_model(load_scenario(sys.argv[1], sys.argv[2:]))
 cpu, wall = time.process_time(), time.perf_counter()
 raw = solve(model)
 cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
-print(json.dumps({"cpu": cpu, "wall": wall, "impact_wall": raw.wall_times["solve"]}))
+print(json.dumps({"cpu": cpu, "wall": wall, "settle": raw.wall_times["settle"],
+                  "impact_wall": raw.wall_times["solve"], "stats": raw.stats}))
 """
 
 
-def crashlab_solve_cpu(source: Path | None, cwd: Path) -> dict:
-    """CPU [s] of ``solve()`` (settle and impact) in a fresh interpreter: CPU time, unlike
-    wall time, hardly depends on how many other jobs share the cores."""
+def run_child(code: str, source: Path | None, cwd: Path, args: list[str]) -> str:
+    """stdout of ``python -c code *args`` in a fresh interpreter, with ``source``'s crashlab
+    (a folder holding another package) first on its path, else the installed one."""
     env = dict(os.environ)
     if source is not None:
         env["PYTHONPATH"] = str(source)
     out = subprocess.run(
-        [sys.executable, "-c", CHILD_SOLVE, str(SCENARIO)],
+        [sys.executable, "-c", code, *args],
         capture_output=True,
         text=True,
         check=True,
         env=env,
-        cwd=cwd,
+        cwd=cwd,  # not the repository when ``source`` is given: its crashlab would shadow it
     )
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    return out.stdout
+
+
+def crashlab_solve_cpu(source: Path | None, cwd: Path, overrides: list[str] = ()) -> dict:
+    """CPU [s] of ``solve()`` (settle and impact) in a fresh interpreter: CPU time, unlike
+    wall time, hardly depends on how many other jobs share the cores. Also its wall time, the
+    settle's and the impact's, and Exudyn's counters."""
+    out = run_child(CHILD_SOLVE, source, cwd, [str(SCENARIO), *overrides])
+    return json.loads(out.strip().splitlines()[-1])
 
 
 def children_cpu() -> float:
