@@ -173,13 +173,7 @@ def write_results(
     # says which could not.
     strict = result.complete
     result.export_problems = []
-    detached = (
-        plots_enabled
-        and not wait_visuals
-        and strict
-        and visuals.can_detach()
-        and not _serial_export()
-    )
+    detached = plots_enabled and draws_detached(wait_visuals, strict)
 
     def attempt(label: str, write: Callable[[], Any]) -> Any:
         if strict:
@@ -608,8 +602,15 @@ def _jobs(scenario: Any, visuals_here: bool) -> tuple[str, ...]:
     return tuple(jobs)
 
 
+def draws_detached(wait_visuals: bool, complete: bool = True) -> bool:
+    """Whether the visuals of a run are drawn by a detached process after the return: not
+    waited for, a complete run, and a platform and setting that allow it."""
+    return not wait_visuals and complete and visuals.can_detach() and not _serial_export()
+
+
 def export_jobs(scenario: Any, wait_visuals: bool = True) -> tuple[str, ...]:
     """What a run's ExportWorker does: the spreadsheet, the ISO-MME test (``output.isomme``)
-    and, when they are waited for, the visuals (a detached drawing does them otherwise, see
-    crashlab.export.visuals)."""
-    return _jobs(scenario, wait_visuals and visuals_wanted(scenario))
+    and the visuals unless a detached drawing does them (:func:`draws_detached` for a
+    complete run; a run that fails is known only after the solve, and write_results then
+    starts a worker for its jobs)."""
+    return _jobs(scenario, visuals_wanted(scenario) and not draws_detached(wait_visuals))
