@@ -249,8 +249,18 @@ contacts:
     # 223.9, 287.1, 238.1 m/s^2), the force peaking on the pad's compression, 10-12 ms after
     # touch-down. The point-contact calibration before it (29.194 kN/m, 131.27 N*s/m,
     # evaluation 36) gave 255 m/s^2 at 33 km/h with the outline (docs/reports/occupant.md).
+    # Re-checked with the pad's bottoming below (issue 21), same 1 ms and 0.3 s: 145.1, 220.8,
+    # 330.9, 233.4 m/s^2, still all four in their bands (the 40 km/h one now set by the pad
+    # bottoming: 1686 N against 1196 N). Re-calibrated with the bottoming (60 evaluations,
+    # same seed): its only in-band points are softer, 13.1-13.2 kN/m, where the 33 km/h
+    # validation test's head reaches the bottoming too (41.6 mm); the stiffest in-band point
+    # is still this one, kept (docs/explanation/decisions.md).
     stiffness: {value: 21.735 kN/m, source: "calibrated: crashlab calibrate calibrations/rear_headrest_contact.yaml with contacts.head_headrest.law outline (issue 20), evaluation 20 of 60, objective section5_passive = 0.570 (weighted RMS deviation in tolerance half-widths of s5_20_passive_peak, s5_31_passive_peak, s5_40_passive_peak); crash_test_33kmh = 0.885 (rear_head_peak x2, rear_head_peak_time); the stiffest Pareto point with every passive peak in its band"}
     damping: {value: 193.23 N*s/m, source: "calibrated: crashlab calibrate calibrations/rear_headrest_contact.yaml with contacts.head_headrest.law outline (issue 20), evaluation 20 of 60, objective section5_passive = 0.570; crash_test_33kmh = 0.885; the stiffest Pareto point with every passive peak in its band"}
+    # laws eq14 and outline: the 50 mm pad bottoms out (f = k d + k_b (d - d_b) + b d' beyond
+    # d_b), so a head cannot go through it; the foam laws' curves below carry their own
+    bottoming_depth: {value: 40 mm, source: "assumed: as the foam curve below, a 50 mm pad densifies at about 80% strain"}
+    bottoming_stiffness: {value: 200 kN/m, source: "assumed: as the foam curve below (law: foam), 200 kN/m beyond 80% strain; the paper set's calibrated pad curve bottoms at 240 kN/m (scenarios/paper/base.yaml)"}
     # eq14 (the k and b above) | foam (the curve below), both at the head's centre of mass
     # (the paper's point contact: no moment on the head) | outline | outline_foam: the same
     # laws on the head's outline (occupant.head_outline_*), the force at the contact point.

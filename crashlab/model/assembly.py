@@ -30,7 +30,7 @@ import exudyn.itemInterface as eii
 import numpy as np
 
 from crashlab.errors import ModelError
-from crashlab.model.contact import ContactDefaults, FoamCurve, contact_force
+from crashlab.model.contact import Bottoming, ContactDefaults, FoamCurve, contact_force
 from crashlab.model.finished import (  # noqa: F401 (other modules import them from here)
     ConnectorLaw,
     CrashModel,
@@ -90,11 +90,16 @@ ContactLaw = Callable[[float, float], float]  # (penetration [m], rate [m/s]) ->
 
 
 def contact_tension(
-    stiffness: float, damping: float, width: float, kind: str, law: ContactLaw | None = None
+    stiffness: float,
+    damping: float,
+    width: float,
+    kind: str,
+    law: ContactLaw | None = None,
+    bottoming: Bottoming | None = None,
 ) -> Tension:
     """Tension [N] of a contact's spring element (its length minus the reference is the gap
-    [m]): Eq. 14, or ``law`` (a foam pad's curve) when given. A contact pushes: the tension
-    is minus the compressive force."""
+    [m]): Eq. 14 (with ``bottoming`` when given), or ``law`` (a foam pad's curve) when given.
+    A contact pushes: the tension is minus the compressive force."""
     if law is not None:
 
         def tension(gap: float, gap_rate: float) -> float:
@@ -103,7 +108,7 @@ def contact_tension(
         return tension
 
     def eq14(gap: float, gap_rate: float) -> float:  # one call less in every residual
-        return -contact_force(-gap, -gap_rate, stiffness, damping, width, kind)
+        return -contact_force(-gap, -gap_rate, stiffness, damping, width, kind, bottoming)
 
     return eq14
 
@@ -300,10 +305,12 @@ class Assembly:
         smoothing_width: float | None = None,
         smoothing: str | None = None,
         curve: FoamCurve | None = None,
+        bottoming: Bottoming | None = None,
     ) -> None:
-        """Eq. 14 contact of ``site`` (a point or a sphere) with ``surface``, or the foam law
-        of ``curve`` when given (stiffness and damping then unused); pushes only. The
-        smoothing is the contacts' default set (``contact_defaults``) unless given.
+        """Eq. 14 contact of ``site`` (a point or a sphere) with ``surface`` (stiffening by
+        ``bottoming`` when given), or the foam law of ``curve`` when given (stiffness, damping
+        and bottoming then unused); pushes only. The smoothing is the contacts' default set
+        (``contact_defaults``) unless given.
 
         A contact on the occupant's head is registered as a head load (upper-neck loads).
         """
@@ -348,6 +355,7 @@ class Assembly:
             bounded=surface.extent is not None,
             curve=curve,
             patch=patch,
+            bottoming=None if curve is not None else bottoming,
         )
         named = (_name_of(surface, self.surfaces), _name_of(site, self.sites))
         if None not in named:  # (the vehicles' contact uses unnamed ones)
@@ -359,7 +367,7 @@ class Assembly:
             far_anchor,
             point_anchor,
             FAR_DISTANCE + radius,
-            contact_tension(k, c, width, kind, push),
+            contact_tension(k, c, width, kind, push, bottoming),
             law,
             bounds,
         )

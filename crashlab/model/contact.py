@@ -3,6 +3,9 @@ foam pad (a tabulated force-deflection curve with Hunt-Crossley damping, :class:
 
 f_n = s(d) * (k d + b d'),  f_n >= 0 (contacts push, never pull).
 
+A pad of finite thickness can be given a bottoming (:class:`Bottoming`): beyond a depth d_b the
+spring stiffens by k_b, f_n = s(d) * (k d + k_b max(d - d_b, 0) + b d').
+
 d is the penetration [m] (positive when the bodies overlap), d' its rate [m/s]. The paper does
 not define s(d); crashlab offers three choices over a transition width w [m]:
 
@@ -46,6 +49,33 @@ def smoothing(penetration: float, width: float, kind: str) -> float:
     raise ValueError(f"unknown smoothing {kind!r}; expected one of {SMOOTHING_FUNCTIONS}")
 
 
+@dataclass(frozen=True)
+class Bottoming:
+    """A pad's densification added to Eq. 14's spring: beyond ``depth`` [m] of penetration its
+    stiffness grows by ``stiffness`` [N/m] (a foam's stress rises steeply once its cells have
+    collapsed, Gibson and Ashby 1997, ch. 5). No damping of its own."""
+
+    depth: float
+    stiffness: float
+
+    def __post_init__(self) -> None:
+        if not (self.depth > 0.0 and self.stiffness >= 0.0):
+            raise ValueError(
+                f"a bottoming needs a depth > 0 and a stiffness >= 0, got {self.depth} m, "
+                f"{self.stiffness} N/m"
+            )
+
+    def force(self, penetration: float) -> float:
+        """Its added elastic force [N] at penetration d [m]."""
+        beyond = penetration - self.depth
+        return self.stiffness * beyond if beyond > 0.0 else 0.0
+
+    def energy(self, penetration: np.ndarray) -> np.ndarray:
+        """Its added elastic energy [J] at each penetration d [m]."""
+        beyond = np.clip(np.asarray(penetration, dtype=float) - self.depth, 0.0, None)
+        return 0.5 * self.stiffness * beyond**2
+
+
 def contact_force(
     penetration: float,
     penetration_rate: float,
@@ -53,15 +83,19 @@ def contact_force(
     damping: float,
     width: float,
     kind: str,
+    bottoming: Bottoming | None = None,
 ) -> float:
-    """Compressive normal force [N] >= 0 of Eq. 14.
+    """Compressive normal force [N] >= 0 of Eq. 14, with ``bottoming``'s stiffening when given.
 
     penetration [m], penetration_rate [m/s], stiffness [N/m], damping [N*s/m], width [m].
     """
     s = smoothing(penetration, width, kind)
     if s == 0.0:
         return 0.0
-    force = s * (stiffness * penetration + damping * penetration_rate)
+    elastic = stiffness * penetration
+    if bottoming is not None:
+        elastic += bottoming.force(penetration)
+    force = s * (elastic + damping * penetration_rate)
     return force if force > 0.0 else 0.0
 
 

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 import exudyn as exu
 import numpy as np
 
-from crashlab.model.contact import FoamCurve
+from crashlab.model.contact import Bottoming, FoamCurve
 from crashlab.model.forces import ForceElements
 from crashlab.model.geometry import CabinGeometry, VehicleGeometry
 from crashlab.model.pulse import Pulse
@@ -59,6 +59,7 @@ class ConnectorLaw:
     bounded: bool = False  # a surface of finite extent: stores energy only on its patch
     bump: tuple[float, float, float] = (0.0, 0.0, 1.0)  # road: (height, start x, length) [m]
     curve: FoamCurve | None = None  # contact law 'foam': its elastic energy is the curve's
+    bottoming: Bottoming | None = None  # Eq. 14's added stiffening: its energy is added
     patch: Patch | None = None  # bounded contacts: where the patch is, for the bookkeeping
 
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from crashlab.errors import ModelError
 from crashlab.model.assembly import Assembly, ConnectorLaw, Surface
-from crashlab.model.contact import FoamCurve, contact_force
+from crashlab.model.contact import Bottoming, FoamCurve, contact_force
 from crashlab.model.force_code import BlockCode
 from crashlab.model.forces import Anchor, OutlineElement
 from crashlab.model.geometry import rotate
@@ -61,9 +61,11 @@ def add_outline_contact(
     curve: FoamCurve | None = None,
     named: tuple[str, str] | None = None,
     block: np.ndarray | None = None,
+    bottoming: Bottoming | None = None,
 ) -> None:
     """The contact of ``outline`` (on ``link`` of ``tree``) with ``surface``: Eq. 14 with
-    ``stiffness`` [N/m], ``damping`` [N s/m] and the smoothing, or ``curve``'s foam law; the
+    ``stiffness`` [N/m], ``damping`` [N s/m], the smoothing and ``bottoming`` (the pad's
+    densification, when given), or ``curve``'s foam law; the
     force acts at the contact point (recorded as ``name``, ``name_length`` and
     ``name_vector``, see ``crashlab.model.forces``; its compressive force is the part's column
     ``name``). ``named``: the names of the surface and the site it stands for (the
@@ -90,7 +92,8 @@ def add_outline_contact(
         low,
         high,
     )
-    law = _law(stiffness, damping, smoothing_width, smoothing, curve)
+    bottoming = None if curve is not None else bottoming
+    law = _law(stiffness, damping, smoothing_width, smoothing, curve, bottoming)
     pad = None
     if block is not None:
         pad = Block(tuple(tuple(float(v) for v in surface_tree.local(surface.link, p))
@@ -104,7 +107,7 @@ def add_outline_contact(
     # (the energy bookkeeping reads the penetration from name_length: reference 0)
     asm._check_forces(name)
     asm.laws[name] = ConnectorLaw(
-        "contact", stiffness, 0.0, smoothing_width, smoothing, curve=curve
+        "contact", stiffness, 0.0, smoothing_width, smoothing, curve=curve, bottoming=bottoming
     )
 
     code = None if pad is None else _block_code(shape, pad, law)
@@ -164,10 +167,23 @@ def _block_code(shape: Outline, pad: Block, law) -> BlockCode:
     )
 
 
-def _law(stiffness: float, damping: float, width: float, kind: str, curve: FoamCurve | None):
+def _law(
+    stiffness: float,
+    damping: float,
+    width: float,
+    kind: str,
+    curve: FoamCurve | None,
+    bottoming: Bottoming | None = None,
+):
     """(penetration [m], rate [m/s]) -> compressive force [N] >= 0."""
     if curve is not None:
         return curve.contact_force
+    if bottoming is not None:
+
+        def eq14_bottoming(depth: float, rate: float) -> float:
+            return contact_force(depth, rate, stiffness, damping, width, kind, bottoming)
+
+        return eq14_bottoming
 
     def eq14(depth: float, rate: float) -> float:
         return contact_force(depth, rate, stiffness, damping, width, kind)

@@ -20,26 +20,40 @@ from typing import Any, TypeVar
 P = TypeVar("P")
 
 
-def scenario_field(path: str) -> Any:
-    """A dataclass field taken from the scenario's SI value at ``path``."""
-    return dataclasses.field(metadata={"path": path})
+_REQUIRED = object()
+
+
+def scenario_field(path: str, absent: Any = _REQUIRED) -> Any:
+    """A dataclass field taken from the scenario's SI value at ``path``. ``absent``: its value
+    where the schema has no such field (a shared parameter class whose ``{placeholder}`` path
+    exists for some pairs only, e.g. the head-headrest pad's bottoming); without it the field
+    must exist."""
+    metadata = {"path": path} if absent is _REQUIRED else {"path": path, "absent": absent}
+    return dataclasses.field(metadata=metadata)
 
 
 def from_scenario(cls: type[P], scenario: Any, names: Mapping[str, str] | None = None) -> P:
     """An instance of the parameter class ``cls`` with every field read from ``scenario``;
     a field without a path (``vehicle``) takes the value of the same name in ``names``."""
     names = names or {}
-    values = {
-        attribute: names[attribute] if path is None else scenario[path.format(**names)]
-        for attribute, path in _fields(cls)
-    }
+    values = {}
+    for attribute, path, absent in _fields(cls):
+        if path is None:
+            values[attribute] = names[attribute]
+            continue
+        where = path.format(**names)
+        optional = absent is not _REQUIRED
+        values[attribute] = absent if optional and where not in scenario else scenario[where]
     return cls(**values)
 
 
 @functools.cache
-def _fields(cls: type) -> tuple[tuple[str, str | None], ...]:
+def _fields(cls: type) -> tuple[tuple[str, str | None, Any], ...]:
     # dataclasses.fields costs more than the scenario look-ups: once per class
-    return tuple((f.name, f.metadata.get("path")) for f in dataclasses.fields(cls))
+    return tuple(
+        (f.name, f.metadata.get("path"), f.metadata.get("absent", _REQUIRED))
+        for f in dataclasses.fields(cls)
+    )
 
 
 def field_paths(cls: type, names: Mapping[str, str] | None = None) -> dict[str, str]:
@@ -49,4 +63,15 @@ def field_paths(cls: type, names: Mapping[str, str] | None = None) -> dict[str, 
         f.name: f.metadata["path"].format(**names)
         for f in dataclasses.fields(cls)
         if "path" in f.metadata
+    }
+
+
+def optional_paths(cls: type, names: Mapping[str, str] | None = None) -> set[str]:
+    """The scenario paths of ``cls``'s fields that may be absent (``scenario_field``'s
+    ``absent``)."""
+    names = names or {}
+    return {
+        f.metadata["path"].format(**names)
+        for f in dataclasses.fields(cls)
+        if "absent" in f.metadata
     }

@@ -339,7 +339,13 @@ SCHEMA: dict[str, Any] = {
         "lap_damping": nonneg("N*s/m"),
     },
     "contacts": {
-        "head_headrest": _contact(law=True, laws=HEAD_OUTLINE_LAWS),
+        "head_headrest": _contact(law=True, laws=HEAD_OUTLINE_LAWS)
+        | {
+            # laws eq14 and outline: the pad's bottoming, f = s(d) (k d + k_b (d - d_b)+ + b d')
+            # (crashlab/model/contact.py Bottoming; the foam laws' curves carry their own)
+            "bottoming_depth": nonneg("m"),
+            "bottoming_stiffness": nonneg("N/m"),
+        },
         "head_upper_seat": _contact() | {"law": enum(*POINT_OR_OUTLINE_LAWS)},
         "head_airbag": _contact(law=True, laws=HEAD_OUTLINE_LAWS),
         # not in Table 7: the chest on the airbag (none: the paper's model has no such pair)

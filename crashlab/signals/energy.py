@@ -87,6 +87,8 @@ def mechanical_energy(model: CrashModel, raw: RawSolution) -> pd.DataFrame:
                 stored = law.curve.energy(penetration)
             else:
                 stored = _contact_energy(penetration, law.stiffness, law.width, law.smoothing)
+                if law.bottoming is not None:  # its stiffening, beyond the smoothing's width
+                    stored = stored + law.bottoming.energy(penetration)
             if law.patch is not None:  # off its patch the surface is not there
                 stored = np.where(_on_patch(model, law.patch, all_frames), stored, 0.0)
             elif law.bounded:

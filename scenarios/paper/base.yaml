@@ -43,6 +43,7 @@ contacts:
     foam_deflection: {value: [0 mm, 100 mm], source: "Table 7 (linear, k = 10 kN/m)"}
     foam_force: {value: [0 N, 1000 N], source: "Table 7 (linear, k = 10 kN/m)"}
   head_headrest:
+    bottoming_stiffness: {value: 0 N/m, source: "Table 7 (linear); this set's pad bottoms in its foam curve below"}
     law: {value: foam, source: "calibrated: Table 7's linear 8 kN/m meets the head after the pulse (passive peaks 45-55% low); a foam pad's curve with bottoming (scenarios/paper/calibrate.py)"}
     foam_deflection: {value: [0 mm, 8 mm, 40 mm, 50 mm], source: "calibrated: scenarios/paper/calibrate.py (knee, plateau end, bottoming of a 50 mm pad)"}
     foam_force: {value: [0 N, 350 N, 600 N, 3000 N], source: "calibrated: scenarios/paper/calibrate.py stage 1 (the four passive rear peaks, minimax on their bands: worst 0.77 of a band; its optimum, 356 N and 531 N, is 0.74 but bottoms the pad deeper at 40 km/h, 331 m/s^2 against 292: README)"}

@@ -200,6 +200,23 @@ def test_outline_within_its_allowance(crash, size, mode, height, first, second):
     assert depth <= allowed, f"{1e3 * depth:.1f} mm > {1e3 * allowed:.0f} mm at {when:.3f} s"
 
 
+def test_the_95m_bottoms_the_pad_without_going_through_it(crash):
+    """The population study's deepest pad case, the 95M passive at 40 km/h with the headrest
+    at 0.80 m: with a linear pad (no bottoming) his head went 52.6 mm into the 50 mm pad
+    (measured). The pad's bottoming (contacts.head_headrest.bottoming_*) stops it inside the
+    pad, the energy still never grows, and the case does bottom (beyond the 40 mm depth:
+    otherwise this test would not test the bottoming)."""
+    run = _run(crash, "95M", "passive", "0.80 m", "collision.striker_speed=40 km/h", *SHORT)
+    assert run.result.complete, run.result.failure
+    summary = run.result.summary
+    depth = summary["outline_head_headrest_overlap"].value
+    allowed = ALLOWED[("head", "headrest")][0]
+    bottoming = run.result.scenario["contacts.head_headrest.bottoming_depth"]
+    assert bottoming < depth <= allowed, f"{1e3 * depth:.1f} mm"
+    total = mechanical_energy(run.model, run.raw)["total"].to_numpy()
+    assert np.max(np.diff(total)) <= RISE_TOLERANCE * abs(total[0])
+
+
 @pytest.mark.parametrize("size", SIZES)
 def test_settles_to_rest(crash, size):
     """Nothing hits the car within 0.3 s: whatever moves is a settling error (bounds as in

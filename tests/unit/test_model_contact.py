@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from crashlab.model.contact import SMOOTHING_FUNCTIONS, contact_force, smoothing
+from crashlab.model.contact import SMOOTHING_FUNCTIONS, Bottoming, contact_force, smoothing
 from crashlab.signals import _contact_energy
 
 K, B, W = 8000.0, 100.0, 0.005  # Table 7 head-headrest; 5 mm transition
@@ -59,3 +59,39 @@ def test_stored_energy_is_the_integral_of_the_elastic_force(kind):
     analytic = _contact_energy(d, K, W, kind)
     # trapezoid rule error ~ h^2 * max|f''| * L / 12: well below 1e-6 of the final energy here
     assert np.allclose(analytic, numeric, rtol=0, atol=1e-6 * analytic[-1])
+
+
+# the head-headrest pad's bottoming as shipped (scenarios/base.yaml): 40 mm, 200 kN/m
+BOTTOM_DEPTH, BOTTOM_STIFFNESS = 0.040, 200e3
+
+
+def test_bottoming_adds_its_stiffness_beyond_its_depth_only():
+    pad = Bottoming(BOTTOM_DEPTH, BOTTOM_STIFFNESS)
+    # before the depth: Eq. 14 unchanged, bit for bit
+    for d, rate in ((0.001, 0.3), (0.02, -0.1), (BOTTOM_DEPTH, 0.5)):
+        assert contact_force(d, rate, K, B, W, "smoothstep", pad) == contact_force(
+            d, rate, K, B, W, "smoothstep"
+        )
+    # 5 mm beyond it: k d + k_b (d - d_b) + b d' (sums of a few products: 1e-15 relative)
+    assert contact_force(0.045, 0.5, K, B, W, "smoothstep", pad) == pytest.approx(
+        K * 0.045 + BOTTOM_STIFFNESS * 0.005 + B * 0.5, rel=1e-15
+    )
+    # it never pulls: a fast rebound clips the force at zero as without it
+    assert contact_force(0.045, -50.0, K, B, W, "smoothstep", pad) == 0.0
+
+
+def test_bottoming_energy_is_the_integral_of_its_force():
+    pad = Bottoming(BOTTOM_DEPTH, BOTTOM_STIFFNESS)
+    d = np.linspace(0.0, 0.06, 6001)
+    elastic = np.array([contact_force(x, 0.0, K, 0.0, W, "smoothstep", pad) for x in d])
+    numeric = np.concatenate([[0.0], np.cumsum(0.5 * (elastic[1:] + elastic[:-1]) * np.diff(d))])
+    analytic = _contact_energy(d, K, W, "smoothstep") + pad.energy(d)
+    # the kink at d_b adds at most one trapezoid's error, k_b h^2 / 8 = 2.5e-6 J (h = 10 um),
+    # 5e-8 of U(60 mm) = 54 J; the smoothstep's as in the test above: 1e-6 of U bounds both
+    assert np.allclose(analytic, numeric, rtol=0, atol=1e-6 * analytic[-1])
+
+
+@pytest.mark.parametrize(("depth", "stiffness"), [(0.0, 1e5), (-0.01, 1e5), (0.04, -1.0)])
+def test_impossible_bottoming_is_refused(depth, stiffness):
+    with pytest.raises(ValueError, match="bottoming"):
+        Bottoming(depth, stiffness)

@@ -13,7 +13,7 @@ from crashlab.errors import ModelError
 from crashlab.model.assembly import Link
 from crashlab.model.build import PARTS, build_model, chosen_parts
 from crashlab.model.options import OPTIONS
-from crashlab.model.params import field_paths
+from crashlab.model.params import field_paths, optional_paths
 from crashlab.scenario import load_scenario
 from crashlab.scenario.schema import FIELDS
 
@@ -45,7 +45,10 @@ def _attribute_of_each_field() -> dict[str, set[str]]:
         for module in part.variants()
     ]
     for module, names in modules:
+        optional = optional_paths(module.Params, names)
         for attribute, path in field_paths(module.Params, names).items():
+            if path in optional and path not in FIELDS:  # the pair has no such field
+                continue
             owners[path].add(f"{module.__name__.rsplit('.', 1)[1]}.{attribute}")
     # the options that choose a part's variant are read by the parts list itself
     for path in OPTIONS:
@@ -235,3 +238,22 @@ def test_crush_law_unloads_below_its_loading_curve():
     assert law.contact_force(-0.01, 3.0) == 0.0
     # its stored energy is the loading curve's integral: what the bookkeeping counts
     assert float(law.energy(d)) == pytest.approx(0.5 * 360e3 * d**2)
+
+
+def test_a_bottoming_inside_the_smoothing_width_is_refused_by_name():
+    """Within the smoothing's width s(d) < 1 scales the bottoming's force, and its energy in
+    the bookkeeping (crashlab.model.contact.Bottoming.energy) would not be that force's."""
+    scenario = load_scenario(
+        SCENARIOS / "rear_33kmh.yaml", ["contacts.head_headrest.bottoming_depth=2 mm"]
+    )
+    with pytest.raises(ModelError, match=r"contacts\.head_headrest\.bottoming_depth: 2 mm"):
+        build_model(scenario)
+
+
+def test_pairs_without_a_bottoming_in_the_schema_get_none():
+    """The bottoming fields exist for the head-headrest pad only; every other pair's Eq. 14
+    law stays linear (its parameters read the absent fields as 0)."""
+    model = build_model(load_scenario(SCENARIOS / "rear_33kmh.yaml"))
+    laws = {name: law.bottoming for name, law in model.laws.items() if law.kind == "contact"}
+    assert laws.pop("contact_head_headrest") is not None
+    assert laws and all(b is None for b in laws.values()), laws

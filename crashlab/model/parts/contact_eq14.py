@@ -14,8 +14,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from crashlab.errors import ModelError
 from crashlab.model.assembly import Assembly
-from crashlab.model.contact import FoamCurve
+from crashlab.model.contact import Bottoming, FoamCurve
 from crashlab.model.params import scenario_field
 
 OPTIONAL_SURFACES = ("airbag_face",)  # added only by some scenarios (interior.airbag_enabled)
@@ -29,6 +30,23 @@ class Params:
     site: str
     stiffness: float = scenario_field("contacts.{table}.stiffness")  # [N/m]
     damping: float = scenario_field("contacts.{table}.damping")  # [N s/m]
+    # a pad's bottoming (the head-headrest pair's; the other pairs have none): depth [m] and
+    # added stiffness [N/m]; the foam laws' curves carry their own
+    bottoming_depth: float = scenario_field("contacts.{table}.bottoming_depth", absent=0.0)
+    bottoming_stiffness: float = scenario_field("contacts.{table}.bottoming_stiffness", absent=0.0)
+
+    def bottoming(self, smoothing_width: float) -> Bottoming | None:
+        """The pair's bottoming, or None (no added stiffness). Refused inside the smoothing's
+        width, where the energy bookkeeping's s(d) = 1 would not hold."""
+        if self.bottoming_stiffness == 0.0:
+            return None
+        if self.bottoming_depth < smoothing_width:
+            raise ModelError(
+                f"contacts.{self.table}.bottoming_depth: {1e3 * self.bottoming_depth:g} mm is "
+                f"inside the contacts' smoothing width ({1e3 * smoothing_width:g} mm); expected "
+                "a depth at least that"
+            )
+        return Bottoming(self.bottoming_depth, self.bottoming_stiffness)
 
 
 def add(asm: Assembly, params: Params) -> None:
@@ -39,6 +57,9 @@ def add_pair(asm: Assembly, params: Params, curve: FoamCurve | None) -> None:
     """The contact of ``params``' pair: Eq. 14, or the foam law of ``curve`` when given."""
     if params.surface in OPTIONAL_SURFACES and params.surface not in asm.surfaces:
         return
+    bottoming = (
+        None if curve is not None else params.bottoming(asm.contact_defaults.smoothing_width)
+    )
     asm.add_contact(
         f"contact_{params.contact}",
         asm.surfaces[params.surface],
@@ -46,4 +67,5 @@ def add_pair(asm: Assembly, params: Params, curve: FoamCurve | None) -> None:
         params.stiffness,
         params.damping,
         curve=curve,
+        bottoming=bottoming,
     )

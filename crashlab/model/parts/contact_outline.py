@@ -99,6 +99,9 @@ def add_outline(asm: Assembly, params: Params, curve: FoamCurve | None) -> None:
                 named=("torso_front", CHEST_SITES[outline]), block=torso,
             )  # fmt: skip
         return
+    bottoming = (
+        None if curve is not None else params.bottoming(asm.contact_defaults.smoothing_width)
+    )
     surface = asm.surfaces[params.surface]
     depth = PAD_DEPTH.get(params.surface)
     block = pad_block(surface, depth) if depth is not None and surface.extent else None
@@ -112,4 +115,5 @@ def add_outline(asm: Assembly, params: Params, curve: FoamCurve | None) -> None:
         *common,
         named=(params.surface, params.site),
         block=block,
+        bottoming=bottoming,
     )
