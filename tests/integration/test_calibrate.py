@@ -34,6 +34,10 @@ FIXED = [
     # and the point contact (Eq. 14) the same: the outline law of the default set (issue 20)
     # has other sensitivities, and with it this budget stalled at 20.05 kN/m (-8.9%)
     "contacts.head_headrest.law=eq14",
+    # and linear: the pad's bottoming (issue 21, from 40 mm) is reached by the point contact
+    # here (contact peak 954 -> 1174 N at the truth), which changes the sensitivities above;
+    # with it this budget stalled at an objective of 0.70
+    "contacts.head_headrest.bottoming_stiffness=0 N/m",
     # the neck whose stiffness it recovers: Table 5's spring (the default set's validated
     # neck takes its own values and not occupant.neck_stiffness)
     "occupant.neck_model=table5",
