@@ -63,6 +63,9 @@ SEATED_REST = Rest(relative_tolerance=1e-8, absolute_tolerance=1e-6, stabilizer=
 # Measured on all three sleds: the 5F and 95M then reach the dynamic settle's rest (pelvis
 # -16.8 and -35.2 mm both ways), and 300 or 3000 give the same state to 0.1 mm.
 SETTLE_RETRY_STABILIZER = 1000.0  # [1/s^2]
+# The implicit solvers' Newton residual tolerances in the impact [relative, N] (see solve)
+NEWTON_RELATIVE_TOLERANCE = 1e-5
+NEWTON_ABSOLUTE_TOLERANCE = 1e-3
 
 
 @dataclass
@@ -292,10 +295,15 @@ def run_settings_of(run: RunSettings) -> tuple[exu.SimulationSettings, exu.Dynam
         ti.generalizedAlpha.computeInitialAccelerations = True
     if method in IMPLICIT:
         ti.newton.useModifiedNewton = True
-        # residual tolerances [relative, N]: tighter ones moved the rear 33 km/h head peak by
-        # less than 0.1% and cost 50% more Newton iterations (benchmarks/bench_run.py)
-        ti.newton.relativeTolerance = 1e-4
-        ti.newton.absoluteTolerance = 1e-2
+        # residual tolerances [relative, N]. At 1e-4 and 1e-2 N a step could end unconverged:
+        # the rear 40 km/h passive head peak was 1.0% and its pad force 1.2% below the run at
+        # 1e-8 and 1e-6 N, and in a 5F run (active pad at 0.80 m, 0.5 ms) the upper neck's
+        # joints flipped sign from step to step (issue 21). At these, every shipped car and
+        # sled scenario's head peak, NIC, Nkm and pad force is within 0.05% of that run, for
+        # 0-15% more CPU (the frontal case 22% less: fewer rejected steps); measured
+        # 2026-12-22 on rear 20/31 active, 33, 40 passive, frontal 35 and the high sled
+        ti.newton.relativeTolerance = NEWTON_RELATIVE_TOLERANCE
+        ti.newton.absoluteTolerance = NEWTON_ABSOLUTE_TOLERANCE
         ti.adaptiveStep = True
     else:
         adaptive = method in ("ode23", "dopri5")

@@ -79,23 +79,13 @@ POINT_CHIN = _law("head_upper_body") in ("eq14", "foam")
 NO_CHIN = "the head's circle has no chin: it enters the torso's top corner (issue 20)"
 # at the pad's edge the force jumps (PAD_EDGE), and the peak depends on where a step lands:
 # 95M passive 520.7 / 527.7 / 529.4 / 531.9 m/s^2 at 1 / 0.5 / 0.25 / 0.125 ms
-# the 5F with the active pad at 0.80 m: the pad's push converges (736.4 / 736.3 / 734.7 N at
-# 1 / 0.5 / 0.25 ms), the raw head peak does not (267.1 / 273.8 / 269.4 / 266.2 m/s^2 at 1 /
-# 0.5 / 0.25 / 0.125 ms). What moves it is the neck's axial spring-damper (the validated
-# neck's effective compliance along the neck, scaled to 26.9 kN/m and 261 N s/m for her):
-# with the neck's length rigid the same run gives 268.4 / 268.8 / 268.0 / 268.3 m/s^2 (0.3%),
-# with elastic tables and the axial joint still 251.8 / 252.5 / 257.1 (2%); measured
-AXIAL = (
-    load_scenario(SCENARIOS / f"{BASE}.yaml", ["occupant.size=5F"])["occupant.neck_axial_stiffness"]
-    > 0.0
-)
-AXIAL_STEP = (
-    "5F active pad at 0.80 m: the raw head peak moves 2.4% with the step through the neck's "
-    "axial joint (267.1 / 273.8 / 269.4 m/s^2 at 1 / 0.5 / 0.25 ms; 0.3% with the neck's length "
-    "rigid; the pad force converges within 0.2%)"
-)
+# the 5F with the active pad at 0.80 m failed here until the impact's Newton tolerances were
+# tightened (crashlab/solve.py, issue 21): at 1e-4 and 1e-2 N the half-step run's upper neck
+# joints flipped sign from step to step (+-1e4 rad/s^2), one head sample 2.5% above the
+# plateau (267.1 / 273.8 / 269.4 / 266.2 m/s^2 at 1 / 0.5 / 0.25 / 0.125 ms); at 1e-5 and
+# 1e-3 N, 268.5 / 268.5 / 268.4 (measured). Numerical damping (spectral radius 0.6) had not
+# removed it: an unconverged step, not a mode of the neck.
 KNOWN_STEP = {
-    ("5F", "active", "0.80 m"): (AXIAL, AXIAL_STEP),
     ("5F", "passive", "0.80 m"): (POINT_SEAT_BACK, SEAT_BACK_STRIKE),
     ("95M", "passive", "0.72 m"): (POINT_PAD, PAD_EDGE),
     ("95M", "active", "0.72 m"): (POINT_PAD, PAD_EDGE),
