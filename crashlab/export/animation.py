@@ -223,16 +223,18 @@ class Animator:
         for k in range(marks.size):
             ends[2 * k + 1] = (ends[2 * k + 1][0] + 0.8 * panel.scale(), ends[2 * k + 1][1])
             draw.line(ends[2 * k : 2 * k + 2], fill=self.ink("0.6"), width=3)
+        radius = scene.vehicle.wheel_radius * panel.scale()
         for k in (2, 1):
             drawn = scene.vehicle_outline(k, i)
             if drawn is None:
                 continue
             body, wheels = drawn
-            draw.polygon(panel.px(body - [x1, 0.0]), fill=self.ink(COLOURS[f"vehicle_{k}"], 0.6),
+            # the body and its wheels' centres in one call of px
+            n = len(body)
+            points = panel.px(np.vstack([body, *wheels]) - [x1, 0.0])
+            draw.polygon(points[:n], fill=self.ink(COLOURS[f"vehicle_{k}"], 0.6),
                          outline=self.ink("k"))  # fmt: skip
-            radius = scene.vehicle.wheel_radius * panel.scale()
-            for centre in wheels:
-                ((cx, cy),) = panel.px(np.array([[centre[0] - x1, centre[1]]]))
+            for cx, cy in points[n:]:
                 draw.ellipse([cx - radius, cy - radius, cx + radius, cy + radius],
                              fill=self.ink("0.2"), outline=self.ink("k"))  # fmt: skip
         force = scene.value("contact_vehicle_vehicle", i)
@@ -273,7 +275,7 @@ class Animator:
         drawn = []
         for ax, markers, spec in zip(self.plot_axes, self.markers, _SIGNALS, strict=True):
             panel = self.panels[id(ax)]
-            ((cx, _),) = panel.px(np.array([[t, 0.0]]))
+            cx, _ = panel.point(t, 0.0)
             # the cursor and markers reach a few pixels over the panel's edges: drawn in a
             # strip around the cursor, at the positions they have in the frame (the rest of
             # the panel is the picture's: converting a strip, not the panel, is a third of
@@ -289,7 +291,7 @@ class Animator:
                 value = scene.value(spec[0], i) * spec[3]
                 if not math.isfinite(value):
                     continue
-                ((mx, my),) = panel.px(np.array([[t, value]]))
+                mx, my = panel.point(t, value)
                 if 0 <= my <= y1 - y0:
                     draw.ellipse([x0 + mx - 4, y0 + my - 4, x0 + mx + 4, y0 + my + 4],
                                  fill=self.ink(colour), outline=self.ink("k"))  # fmt: skip
@@ -386,42 +388,60 @@ def draw_cabin_pixels(
     body = None if outline_only else ink(COLOURS["body"], 0.9)
     width = 2 if outline_only else 1
     fired = scene.value("headrest_actuator_force", i) > 0
-    for name, pad in scene.pads.items():
+    # every part's points first, mapped to pixels in one call of px (a pointwise map; called
+    # per part, its array work was a third of a frame's geometry), then drawn in order
+    parts: list[np.ndarray] = []
+
+    def add(points: np.ndarray) -> int:
+        parts.append(np.asarray(points, dtype=float).reshape(-1, 2))
+        return len(parts) - 1
+
+    pads = [(name, pad, add(pad.plane(i)) if pad.dotted else None,
+             add(scene.pad_outline(name, i))) for name, pad in scene.pads.items()]  # fmt: skip
+    guide = scene.stroke_guide(i)
+    guide_at = add(guide) if guide is not None else None
+    pelvis, torso = add(scene.pelvis_outline(i)), add(scene.torso_outline(i))
+    patch, belt, neck = add(scene.chest_patch(i)), add(scene.belt(i)), add(scene.neck(i))
+    centre = scene.head_centre(i)
+    shapes = [p for p in (scene.shape("head", i), scene.shape("jaw", i)) if p is not None]
+    profile = [add(outline) for outline in shapes]
+    head = None if profile else add(centre[None, :])
+    chin = add(np.array([centre, scene.chin(i)]))
+    dots = add(scene.contact_points(i))
+    flat = px(np.concatenate(parts)) if parts else []
+    ends = np.cumsum([0] + [len(p) for p in parts]).tolist()
+    pts = [flat[ends[k] : ends[k + 1]] for k in range(len(parts))]
+
+    for name, pad, plane, outline in pads:
         colour = pad.colour
         if name == "headrest" and fired:
             colour = COLOURS["headrest_active"]
-        if pad.dotted:
-            dotted(draw, px(pad.plane(i)), ink(colour))
+        if plane is not None:
+            dotted(draw, pts[plane], ink(colour))
         alpha = 0.6 if name == "airbag" else 0.9
         if outline_only:
-            draw.polygon(px(scene.pad_outline(name, i)), outline=ink(colour), width=width)
+            draw.polygon(pts[outline], outline=ink(colour), width=width)
         else:
-            draw.polygon(px(scene.pad_outline(name, i)), fill=ink(colour, alpha),
-                         outline=ink("k"))  # fmt: skip
-    guide = scene.stroke_guide(i)
-    if guide is not None:
-        g = px(guide)
+            draw.polygon(pts[outline], fill=ink(colour, alpha), outline=ink("k"))
+    if guide_at is not None:
+        g = pts[guide_at]
         draw.line(g, fill=ink(COLOURS["headrest_active"]), width=3)
         for x, y in g:
             draw.line([(x, y - 5), (x, y + 5)], fill=ink(COLOURS["headrest_active"]),
                       width=2)  # fmt: skip
-    draw.polygon(px(scene.pelvis_outline(i)), fill=body, outline=edge, width=width)
-    draw.polygon(px(scene.torso_outline(i)), fill=body, outline=edge, width=width)
-    patch = px(scene.chest_patch(i))
-    dotted(draw, patch, edge, dash=3.0)
-    draw.line(px(scene.belt(i)), fill=ink(COLOURS["belt"]), width=4, joint="curve")
-    draw.line(px(scene.neck(i)), fill=edge, width=6, joint="curve")
-    centre = scene.head_centre(i)
-    profile = [p for p in (scene.shape("head", i), scene.shape("jaw", i)) if p is not None]
+    draw.polygon(pts[pelvis], fill=body, outline=edge, width=width)
+    draw.polygon(pts[torso], fill=body, outline=edge, width=width)
+    dotted(draw, pts[patch], edge, dash=3.0)
+    draw.line(pts[belt], fill=ink(COLOURS["belt"]), width=4, joint="curve")
+    draw.line(pts[neck], fill=edge, width=6, joint="curve")
     for outline in profile:  # the head's profile the contacts use (braincase and jaw)
-        draw.polygon(px(outline), fill=body, outline=edge, width=2)
-    if not profile:
-        ((cx, cy),) = px(centre[None, :])
+        draw.polygon(pts[outline], fill=body, outline=edge, width=2)
+    if head is not None:
+        ((cx, cy),) = pts[head]
         r = scene.cabin.head_radius * abs(scale)
         draw.ellipse([cx - r, cy - r, cx + r, cy + r], fill=body, outline=edge, width=2)
-    chin = scene.chin(i)
-    draw.line(px(np.array([centre, chin])), fill=edge, width=2)
-    for x, y in px(scene.contact_points(i)):  # the chin's among them
+    draw.line(pts[chin], fill=edge, width=2)
+    for x, y in pts[dots]:  # the chin's among them
         draw.ellipse([x - 2.5, y - 2.5, x + 2.5, y + 2.5], fill=ink("k"))
 
 

@@ -115,6 +115,10 @@ class Panel:
         m = self.matrix  # px's map, relative to the box
         self._affine = (m[0, 0], m[0, 1], m[0, 2] - self.box[0], -m[1, 0], -m[1, 1],
                         height - m[1, 2] - self.box[1])  # fmt: skip
+        a, b, c, d, e, f = self._affine
+        # the same map as rows: x, y = (a X + b Z) + c, (d X + e Z) + f in that order of
+        # operations, so that px's pixels are the doubles of the map written out per point
+        self._rows = (np.array([[a, d]]), np.array([[b, e]]), np.array([[c, f]]))
 
     def canvas(self) -> Any:
         """A copy of the panel's picture without moving parts (drawing on it is clipped to
@@ -123,19 +127,33 @@ class Panel:
 
     def px(self, xz: np.ndarray) -> list[tuple[float, float]]:
         """Data points (N, 2) as pixel coordinates relative to the panel's box."""
-        xz = np.atleast_2d(np.asarray(xz, dtype=float))
-        a, b, c, d, e, f = self._affine
-        x = a * xz[:, 0] + b * xz[:, 1] + c
-        y = d * xz[:, 0] + e * xz[:, 1] + f
+        xz = np.asarray(xz, dtype=float).reshape(-1, 2)
+        along_x, along_z, offset = self._rows
+        out = xz[:, :1] * along_x + xz[:, 1:] * along_z + offset
         # far outside the picture (a part thrown out of view) Pillow needs bounded numbers;
-        # NaN is drawn at 0 (as np.nan_to_num; ufuncs in place: np.clip costs 3 times more)
-        out = np.minimum(np.maximum(np.stack([x, y], axis=1), -1e5), 1e5)
-        out[np.isnan(out)] = 0.0
+        # NaN is drawn at 0 (as np.nan_to_num; ufuncs in place: np.clip costs 3 times more).
+        # Checked first on the whole (NaN fails the test): nearly every frame is in bounds
+        if out.size and not (out.min() >= -1e5 and out.max() <= 1e5):
+            out = np.minimum(np.maximum(out, -1e5), 1e5)
+            out[np.isnan(out)] = 0.0
         return list(map(tuple, out.tolist()))
+
+    def point(self, x: float, z: float) -> tuple[float, float]:
+        """One data point as :meth:`px` maps it (the same doubles), without arrays."""
+        a, b, c, d, e, f = self._affine
+        u, v = a * x + b * z + c, d * x + e * z + f
+        return _bounded(u), _bounded(v)
 
     def scale(self) -> float:
         """Pixels per data unit along x."""
         return float(self.matrix[0, 0])
+
+
+def _bounded(value: float) -> float:
+    """:meth:`Panel.px`'s bounds and NaN for one coordinate."""
+    if value != value:  # NaN
+        return 0.0
+    return min(max(value, -1e5), 1e5)
 
 
 def dotted(draw: Any, points: list[tuple[float, float]], fill: Any, dash: float = 4.0) -> None:
