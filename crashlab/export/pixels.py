@@ -160,14 +160,21 @@ def dotted(draw: Any, points: list[tuple[float, float]], fill: Any, dash: float 
     """A dotted line between two pixel points (Pillow has no dash styles): dashes and gaps of
     ``dash`` px, one pixel per step along the line's major axis (as a 1 px line), drawn in
     one call."""
-    (x0, y0), (x1, y1) = points
+    pixels = _dots(*points[0], *points[1], dash)
+    if pixels:
+        draw.point(pixels, fill=fill)
+
+
+@functools.lru_cache(maxsize=64)  # a fixed pad's plane is the same line every frame
+def _dots(x0: float, y0: float, x1: float, y1: float, dash: float) -> list[tuple[float, float]]:
+    """:func:`dotted`'s pixels."""
     length = math.hypot(x1 - x0, y1 - y0)
     if not math.isfinite(length) or length < 1.0:
-        return
+        return []
     n = max(1, int(length // (2 * dash)))
     steps = max(abs(x1 - x0), abs(y1 - y0))
     u = np.arange(int(steps) + 1) / steps
     along = u * length
     on = (along <= (2 * n - 1) * dash) & (np.floor(along / dash) % 2 == 0)
     pixels = np.rint(np.column_stack([x0 + u[on] * (x1 - x0), y0 + u[on] * (y1 - y0)]))
-    draw.point(list(map(tuple, pixels.tolist())), fill=fill)
+    return list(map(tuple, pixels.tolist()))

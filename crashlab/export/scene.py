@@ -147,8 +147,11 @@ def _circle_depth(s: np.ndarray, centre_s: float, centre_n: float, radius: float
 def _polygon_depth(s: np.ndarray, poly_s: np.ndarray, poly_n: np.ndarray) -> np.ndarray:
     """How far a closed polygon (vertices at face coordinates s, n; n > 0 outside) is inside
     the face at each s: minus its lowest boundary n there, where that is below the face."""
+    if poly_n.min() > 1e-9:  # every vertex clear of the face (1 nm is far more than the
+        return np.zeros_like(s)  # rounding of the edges' n below): nothing inside it
     s0, n0 = poly_s, poly_n
-    s1, n1 = np.roll(poly_s, -1), np.roll(poly_n, -1)
+    # the next vertex of each (np.roll(-1), which costs several times more than this)
+    s1, n1 = np.concatenate([s0[1:], s0[:1]]), np.concatenate([n0[1:], n0[:1]])
     lo, hi = np.minimum(s0, s1), np.maximum(s0, s1)
     span = np.where(hi > lo, s1 - s0, 1.0)
     t = (s[:, None] - s0[None, :]) / span[None, :]
@@ -192,13 +195,14 @@ class Pad:
         self.back = self.face[::-1] - self.depth * self.normal
         reach = PLANE_REACH * self.axis
         self.line = np.array([self.face[0] - reach, self.face[1] + reach])
+        self._along = self.face[0] + np.outer(self.samples, self.axis)  # the face, not indented
 
     def outline(self, i: int, indentation: Callable[[np.ndarray], np.ndarray] | None) -> np.ndarray:
         """Polygon (N, 2) at frame ``i``: the face (indented where pushed) and the block."""
         s = self.samples
         depth = indentation(s) if indentation is not None else np.zeros_like(s)
         depth = np.minimum(depth, 0.8 * self.depth)  # inward [m], at s along the face
-        front = self.face[0] + np.outer(s, self.axis) - np.outer(depth, self.normal)
+        front = self._along - np.outer(depth, self.normal)
         poly = np.vstack([front, self.back])
         return self.motion.apply(poly, i) if self.motion is not None else poly
 
@@ -262,6 +266,8 @@ class Scene:
         self.motions = self._motions()
         self.pads = self._pads()
         self._contacts: dict[int, np.ndarray] = {}
+        self._shapes: dict[str, tuple] = {}  # shape(): each declared outline's constants
+        self._touching: dict[str, tuple] = {}  # pad_outline(): each pad's sites by kind
 
     def design(self, point: np.ndarray) -> np.ndarray:
         """A model-frame design point [m] in vehicle 1's frame (the recorded points')."""
@@ -360,19 +366,24 @@ class Scene:
         """The outline the parts declared as ``name`` (``Drawing.shapes``: the head's braincase
         and jaw, the torso) at frame ``i`` [m], vehicle-1 frame, moved with its two recorded
         carrier points as the outline check moves it; None when no part declared it."""
-        shape = self.drawing.shapes.get(name)
-        if shape is None:
-            return None
-        polygon = np.asarray(shape.polygon, dtype=float)
-        if shape.carrier is None or shape.carrier_design is None:
-            return polygon
-        (a, b), (da, db) = shape.carrier, shape.carrier_design
-        pa, pb = self.point(a, i), self.point(b, i)
-        d, d0 = pb - pa, np.asarray(db) - np.asarray(da)
-        turn = math.atan2(d[1], d[0]) - math.atan2(d0[1], d0[0])
+        carried = self._shapes.get(name)
+        if carried is None:
+            shape = self.drawing.shapes.get(name)
+            if shape is None:
+                return None
+            carried = self._shapes[name] = _carried(shape)
+        polygon, carrier, design_angle, rel = carried
+        if carrier is None:
+            return polygon.copy()
+        a, b = carrier
+        f = self.frames
+        ax, az = float(f[f"{a}_x"][i]), float(f[f"{a}_z"][i])
+        turn = math.atan2(float(f[f"{b}_z"][i]) - az, float(f[f"{b}_x"][i]) - ax) - design_angle
         c, s = math.cos(turn), math.sin(turn)
-        rel = polygon - np.asarray(da)
-        return np.column_stack([c * rel[:, 0] - s * rel[:, 1], s * rel[:, 0] + c * rel[:, 1]]) + pa
+        out = np.empty_like(rel)
+        out[:, 0] = c * rel[:, 0] - s * rel[:, 1] + ax
+        out[:, 1] = s * rel[:, 0] + c * rel[:, 1] + az
+        return out
 
     def head_centre(self, i: int) -> np.ndarray:
         """Head centre of mass at frame ``i`` [m], vehicle-1 frame (the recorded point)."""
@@ -451,12 +462,19 @@ class Scene:
         """A pad's outline, its face indented by what the model's contacts push into it: the
         head's declared profile (its braincase, ``Drawing.shapes``) or else a circle for a site
         with a radius (the head), linear between points (radius zero)."""
-        pad, sites = self.pads[name], self.drawing.sites
-        names = [s for s in self.touching(pad.surface) if sites[s].tree != VEHICLE_1]
-        profiles = [self.shape(n, i) for n in names if n in self.drawing.shapes]
-        circles = [(self.site(n, i), sites[n].radius) for n in names
-                   if sites[n].radius > 0.0 and n not in self.drawing.shapes]  # fmt: skip
-        points = [self.site(n, i) for n in names if sites[n].radius == 0.0]
+        pad = self.pads[name]
+        kinds = self._touching.get(name)
+        if kinds is None:
+            sites, shapes = self.drawing.sites, self.drawing.shapes
+            names = [s for s in self.touching(pad.surface) if sites[s].tree != VEHICLE_1]
+            kinds = self._touching[name] = (
+                [n for n in names if n in shapes],
+                [(n, sites[n].radius) for n in names if sites[n].radius > 0.0 and n not in shapes],
+                [n for n in names if sites[n].radius == 0.0],
+            )
+        profiles = [self.shape(n, i) for n in kinds[0]]
+        circles = [(self.site(n, i), radius) for n, radius in kinds[1]]
+        points = [self.site(n, i) for n in kinds[2]]
 
         def indentation(s: np.ndarray) -> np.ndarray:
             depth = np.zeros_like(s)
@@ -518,6 +536,18 @@ class Scene:
             for a in ("front", "rear")
         ]
         return body, wheels
+
+
+def _carried(shape: Any) -> tuple:
+    """A declared outline's constants for :meth:`Scene.shape`: its polygon [m], its carrier
+    points' names (None: fixed), their design direction's angle and the polygon relative to
+    the first of them."""
+    polygon = np.asarray(shape.polygon, dtype=float)
+    if shape.carrier is None or shape.carrier_design is None:
+        return polygon, None, 0.0, polygon
+    (da, db) = shape.carrier_design
+    d0 = np.asarray(db) - np.asarray(da)
+    return polygon, tuple(shape.carrier), math.atan2(d0[1], d0[0]), polygon - np.asarray(da)
 
 
 def run_scene(result: Any, label: str = "", times: np.ndarray | None = None) -> Scene:
