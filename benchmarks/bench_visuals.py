@@ -8,6 +8,8 @@ over the repeats (the least disturbed by other jobs), with the load average. The
 repeat's import of the drawing modules (matplotlib) is reported on its own; the static
 picture of the animation is drawn after the figures, as in a run (matplotlib warmed up).
 ``--source DIR``: another crashlab package (``git archive <commit> crashlab``), for before/after.
+Where the package's drawing processes freeze their heap for the garbage collector
+(``crashlab.export.worker.freeze_heap``), this process does so too after the simulation.
 """
 
 from __future__ import annotations
@@ -64,6 +66,11 @@ def main() -> None:
     from crashlab.scenario import load_scenario
 
     result = simulate(load_scenario(ROOT / "scenarios" / "rear_33kmh.yaml"))
+    from crashlab.export import worker
+
+    freeze = getattr(worker, "freeze_heap", None)  # as this package's drawing process does
+    if freeze is not None:
+        freeze()
     start = cpu_self()
     from crashlab.export import animation, page, plots
 

@@ -146,6 +146,9 @@ def _draw_and_finish(
         # locks at the fork, and that thread does not exist here to release them
         sys.stdout = sys.stderr = open(os.devnull, "w")  # noqa: SIM115 - lives until _exit
         warnings.simplefilter("ignore")  # nobody reads them
+        from crashlab.export.worker import freeze_heap
+
+        freeze_heap()  # this process ends when the drawing does
         code = 0 if draw_in_process(result, dir_fd, draw) == COMPLETE else 1
     finally:
         os._exit(code)  # never back into the caller's code (this is a fork of it)

@@ -65,6 +65,17 @@ def _die_with_parent(parent: int) -> None:
         os._exit(0)
 
 
+def freeze_heap() -> None:
+    """In a forked process that draws or writes and then ends: leave what it holds now (the
+    parent's modules, the run's result, matplotlib) out of the garbage collector's full
+    collections. Each of them scanned about 160,000 objects, 0.07-0.1 s of the visuals' CPU
+    on rear_33kmh (0.025 s with them frozen; measured at load 5). Never in the caller's own
+    process: frozen objects that later become cyclic garbage are not freed."""
+    import gc
+
+    gc.freeze()
+
+
 def _reply(send: Any, message: tuple[str, Any]) -> None:
     """Send ``message`` to the parent; a parent that is gone is not an error worth a trace."""
     try:
@@ -204,6 +215,7 @@ class ExportWorker:
             for job in jobs:
                 _prepare_job(job)  # the slow part, done ahead
             result, folder = receive.recv()
+            freeze_heap()
         except (EOFError, OSError):  # the parent had nothing to write, or is gone
             return
         except BaseException:
@@ -340,5 +352,3 @@ class ExportWorker:
         if self._process.is_alive():  # cancelled mid-job, or stuck
             self._process.terminate()
             self._process.join()
-
-
