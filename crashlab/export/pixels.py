@@ -90,13 +90,23 @@ class Glyphs:
              anchor: str = "la") -> None:  # fmt: skip
         """As ``draw.text`` with this font, for anchors ``la``, ``ma`` and ``ra``; lines
         split at newlines as ``draw.multiline_text`` spaces them."""
+        # what draw.bitmap does per glyph, its ink resolved once per text (a frame's labels
+        # are about 50 glyphs); Pillow's own bitmap() where its internals differ
+        try:
+            ink, paint = draw._getink(fill)[0], draw.draw.draw_bitmap
+        except AttributeError:
+            ink = paint = None
         for k, line in enumerate(text.split("\n")):
             x = xy[0] - {"l": 0.0, "m": 0.5, "r": 1.0}[anchor[0]] * self.width(line)
             y = xy[1] + k * self.line_height
             for char in line:
                 mask, left, top, advance = self._glyph(char)
                 if mask is not None:
-                    draw.bitmap((round(x + left), round(y + top)), mask, fill=fill)
+                    at = (round(x + left), round(y + top))
+                    if paint is not None and ink is not None:
+                        paint(at, mask.im, ink)
+                    else:
+                        draw.bitmap(at, mask, fill=fill)
                 x += advance
 
 

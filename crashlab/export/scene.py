@@ -570,8 +570,14 @@ def run_scene(result: Any, label: str = "", times: np.ndarray | None = None) -> 
 
 def draw_cabin(ax: Any, scene: Scene, i: int) -> None:
     """Seat, interior and occupant of frame ``i`` onto a matplotlib axes (vehicle-1 frame) --
-    the same parts as the animation, as vector patches (for the kinematics strip)."""
+    the same parts as the animation, as vector patches (for the kinematics strip).
+
+    The patches do not widen the axes' data limits (``add_artist``, not ``add_patch``, whose
+    limit update of each patch's path was a tenth of the kinematics figure's time): the
+    caller sets the limits (:func:`cabin_limits`)."""
     from matplotlib.patches import Circle, Polygon
+
+    add = ax.add_artist  # see the docstring
 
     fired = scene.value("headrest_actuator_force", i) > 0
     for name, pad in scene.pads.items():
@@ -579,7 +585,7 @@ def draw_cabin(ax: Any, scene: Scene, i: int) -> None:
         if pad.dotted:
             line = pad.plane(i)
             ax.plot(line[:, 0], line[:, 1], ls=":", lw=0.8, color=colour, zorder=1)
-        ax.add_patch(
+        add(
             Polygon(scene.pad_outline(name, i), closed=True, fc=colour, ec="k", lw=0.6,
                     alpha=0.6 if name == "airbag" else 0.9, zorder=2,
                     label=name if i == 0 else None)
@@ -589,7 +595,7 @@ def draw_cabin(ax: Any, scene: Scene, i: int) -> None:
         ax.plot(guide[:, 0], guide[:, 1], color=COLOURS["headrest_active"], lw=1.5, marker="|",
                 zorder=3)  # fmt: skip
     for outline in (scene.pelvis_outline(i), scene.torso_outline(i)):
-        ax.add_patch(Polygon(outline, closed=True, fc=COLOURS["body"], ec=COLOURS["body_edge"],
+        add(Polygon(outline, closed=True, fc=COLOURS["body"], ec=COLOURS["body_edge"],
                              lw=0.9, zorder=4))  # fmt: skip
     patch = scene.chest_patch(i)
     ax.plot(patch[:, 0], patch[:, 1], ls="--", lw=0.8, color=COLOURS["body_edge"], zorder=5)
@@ -601,10 +607,10 @@ def draw_cabin(ax: Any, scene: Scene, i: int) -> None:
     centre, chin = scene.head_centre(i), scene.chin(i)
     profile = [p for p in (scene.shape("head", i), scene.shape("jaw", i)) if p is not None]
     for outline in profile:  # the head's profile the contacts use (braincase and jaw)
-        ax.add_patch(Polygon(outline, closed=True, fc=COLOURS["body"], ec=COLOURS["body_edge"],
+        add(Polygon(outline, closed=True, fc=COLOURS["body"], ec=COLOURS["body_edge"],
                              lw=1.2, zorder=7))  # fmt: skip
     if not profile:
-        ax.add_patch(Circle(tuple(centre), scene.cabin.head_radius, fc=COLOURS["body"],
+        add(Circle(tuple(centre), scene.cabin.head_radius, fc=COLOURS["body"],
                             ec=COLOURS["body_edge"], lw=1.2, zorder=7))  # fmt: skip
     ax.plot([centre[0], chin[0]], [centre[1], chin[1]], color=COLOURS["body_edge"], lw=1.0,
             zorder=8)  # fmt: skip
