@@ -129,6 +129,7 @@ class Panel:
         # the same map as rows: x, y = (a X + b Z) + c, (d X + e Z) + f in that order of
         # operations, so that px's pixels are the doubles of the map written out per point
         self._rows = (np.array([[a, d]]), np.array([[b, e]]), np.array([[c, f]]))
+        self._floats = tuple(float(v) for v in self._affine)  # point()'s, as Python floats
 
     def canvas(self) -> Any:
         """A copy of the panel's picture without moving parts (drawing on it is clipped to
@@ -150,7 +151,7 @@ class Panel:
 
     def point(self, x: float, z: float) -> tuple[float, float]:
         """One data point as :meth:`px` maps it (the same doubles), without arrays."""
-        a, b, c, d, e, f = self._affine
+        a, b, c, d, e, f = self._floats
         u, v = a * x + b * z + c, d * x + e * z + f
         return _bounded(u), _bounded(v)
 

@@ -268,6 +268,7 @@ class Scene:
         self._contacts: dict[int, np.ndarray] = {}
         self._shapes: dict[str, tuple] = {}  # shape(): each declared outline's constants
         self._touching: dict[str, tuple] = {}  # pad_outline(): each pad's sites by kind
+        self._silhouettes: dict[str, np.ndarray] = {}  # vehicle_outline(): each body's shape
 
     def design(self, point: np.ndarray) -> np.ndarray:
         """A model-frame design point [m] in vehicle 1's frame (the recorded points')."""
@@ -517,15 +518,18 @@ class Scene:
         f = self.frames
         if f"{name}_x" not in f:
             return None
-        heading = self.drawing.headings.get(name, 1.0)
-        v = self.vehicle
-        rear, front = v.rear_bumper[0], v.front_bumper[0]
-        ground = v.ground_z
-        # a sedan's side view: (fraction of the length from the rear, height above the road)
-        shape = [(0.0, 0.22), (0.0, 0.78), (0.05, 0.85), (0.2, 0.9), (0.31, 1.4), (0.6, 1.43),
-                 (0.74, 0.98), (0.96, 0.86), (1.0, 0.74), (1.0, 0.22)]  # fmt: skip
-        local = np.array([[rear + u * (front - rear), ground + h] for u, h in shape])
-        local[:, 0] *= heading
+        local = self._silhouettes.get(name)
+        if local is None:  # the same every frame
+            heading = self.drawing.headings.get(name, 1.0)
+            v = self.vehicle
+            rear, front = v.rear_bumper[0], v.front_bumper[0]
+            ground = v.ground_z
+            # a sedan's side view: (fraction of the length from the rear, height above the road)
+            shape = [(0.0, 0.22), (0.0, 0.78), (0.05, 0.85), (0.2, 0.9), (0.31, 1.4),
+                     (0.6, 1.43), (0.74, 0.98), (0.96, 0.86), (1.0, 0.74), (1.0, 0.22)]  # fmt: skip
+            local = np.array([[rear + u * (front - rear), ground + h] for u, h in shape])
+            local[:, 0] *= heading
+            self._silhouettes[name] = local
         pitch = (
             math.radians(self.value(f"{name}_pitch_deg", i)) if f"{name}_pitch_deg" in f else 0.0
         )
