@@ -54,8 +54,11 @@ class FakeScenario:
         return pd.DataFrame(columns=["path", "value", "unit", "given", "source"])
 
 
-def make_result(duration: float = 0.25, trigger: float | None = 0.01, **sc: Any) -> RunResult:
-    """Frontal pulse: vehicle 1 decelerates with a 100 ms half-sine of 150 m/s^2 peak."""
+def make_result(
+    duration: float = 0.25, trigger: float | None = 0.01, drop: tuple[str, ...] = (), **sc: Any
+) -> RunResult:
+    """Frontal pulse: vehicle 1 decelerates with a 100 ms half-sine of 150 m/s^2 peak; the
+    columns ``drop`` left out."""
     t = np.arange(int(round(duration * RATE)) + 1) / RATE
     on = t < 0.1
     a1 = np.where(on, -150.0 * np.sin(np.pi * t / 0.1), 0.0)
@@ -77,6 +80,7 @@ def make_result(duration: float = 0.25, trigger: float | None = 0.01, **sc: Any)
         x0, z0 = -0.3 + 0.02 * k, 0.05 * k
         cols[f"{p}_x"] = x0 + z0 * np.sin(lean)
         cols[f"{p}_z"] = z0 * np.cos(lean)
+    cols = {c: v for c, v in cols.items() if c not in drop}
     scenario = FakeScenario(**sc)
     # a bare result's drawing: the head's contact circle, no seat to draw (a stick figure)
     head = Site("occupant", "head", np.zeros(2), scenario["occupant.head_radius"])
@@ -251,3 +255,31 @@ def test_unit_symbols_and_cells() -> None:
     assert _cell(-0.0) == "0" and _cell(-1.5) == "-1.5"
 
 
+@pytest.mark.parametrize(
+    "result",
+    [
+        make_result(),
+        make_result(trigger=None),  # not triggered: no trigger line and label
+        # the velocities missing: a "no data" plot between two drawn ones
+        make_result(drop=("vehicle_1_velocity_x", "vehicle_2_velocity_x")),
+    ],
+    ids=["triggered", "not-triggered", "no-velocities"],
+)
+def test_shared_axes_draw_what_new_axes_draw(tmp_path: Path, result: RunResult) -> None:
+    """write_plots draws its four time plots on one emptied axes (plots._one_axes): each PNG
+    is pixel for pixel the figure function's own, drawn on a new axes."""
+    import dataclasses
+    import io
+
+    from crashlab.export.tables import decimate
+
+    paths = write_plots(result, tmp_path)
+    thinned, _ = decimate(result.time_histories, plots.PLOT_SAMPLE_RATE)  # as write_plots does
+    thinned = dataclasses.replace(result, time_histories=thinned)
+    makers = (plots.head_acceleration_figure, plots.vehicle_velocities_figure,
+              plots.sensor_trigger_figure, plots.head_torso_rotation_figure)  # fmt: skip
+    for path, make in zip(paths, makers, strict=False):
+        fresh = io.BytesIO()
+        make(thinned).savefig(fresh, format="png", dpi=plots.DPI)
+        fresh.seek(0)
+        assert np.array_equal(mpimg.imread(path), mpimg.imread(fresh, format="png")), path.name
