@@ -69,8 +69,9 @@ def freeze_heap() -> None:
     """In a forked process that draws or writes and then ends: leave what it holds now (the
     parent's modules, the run's result, matplotlib) out of the garbage collector's full
     collections. Each of them scanned about 160,000 objects, 0.07-0.1 s of the visuals' CPU
-    on rear_33kmh (0.025 s with them frozen; measured at load 5). Never in the caller's own
-    process: frozen objects that later become cyclic garbage are not freed."""
+    on rear_33kmh (0.025 s with them frozen; measured at load 5), and matplotlib's import
+    about 0.05 s more. Never in the caller's own process: frozen objects that later become
+    cyclic garbage are not freed. Called again, it adds what came since."""
     import gc
 
     gc.freeze()
@@ -211,11 +212,12 @@ class ExportWorker:
             _die_with_parent(parent)
         for end in parent_ends:  # the fork copied them: close, or recv() never sees EOF
             end.close()
+        freeze_heap()  # before the imports too: their collections scanned the parent's heap
         try:
             for job in jobs:
                 _prepare_job(job)  # the slow part, done ahead
             result, folder = receive.recv()
-            freeze_heap()
+            freeze_heap()  # and the result
         except (EOFError, OSError):  # the parent had nothing to write, or is gone
             return
         except BaseException:
