@@ -90,13 +90,23 @@ class Glyphs:
              anchor: str = "la") -> None:  # fmt: skip
         """As ``draw.text`` with this font, for anchors ``la``, ``ma`` and ``ra``; lines
         split at newlines as ``draw.multiline_text`` spaces them."""
+        # what draw.bitmap does per glyph, its ink resolved once per text (a frame's labels
+        # are about 50 glyphs); Pillow's own bitmap() where its internals differ
+        try:
+            ink, paint = draw._getink(fill)[0], draw.draw.draw_bitmap
+        except AttributeError:
+            ink = paint = None
         for k, line in enumerate(text.split("\n")):
             x = xy[0] - {"l": 0.0, "m": 0.5, "r": 1.0}[anchor[0]] * self.width(line)
             y = xy[1] + k * self.line_height
             for char in line:
                 mask, left, top, advance = self._glyph(char)
                 if mask is not None:
-                    draw.bitmap((round(x + left), round(y + top)), mask, fill=fill)
+                    at = (round(x + left), round(y + top))
+                    if paint is not None and ink is not None:
+                        paint(at, mask.im, ink)
+                    else:
+                        draw.bitmap(at, mask, fill=fill)
                 x += advance
 
 
@@ -115,6 +125,11 @@ class Panel:
         m = self.matrix  # px's map, relative to the box
         self._affine = (m[0, 0], m[0, 1], m[0, 2] - self.box[0], -m[1, 0], -m[1, 1],
                         height - m[1, 2] - self.box[1])  # fmt: skip
+        a, b, c, d, e, f = self._affine
+        # the same map as rows: x, y = (a X + b Z) + c, (d X + e Z) + f in that order of
+        # operations, so that px's pixels are the doubles of the map written out per point
+        self._rows = (np.array([[a, d]]), np.array([[b, e]]), np.array([[c, f]]))
+        self._floats = tuple(float(v) for v in self._affine)  # point()'s, as Python floats
 
     def canvas(self) -> Any:
         """A copy of the panel's picture without moving parts (drawing on it is clipped to
@@ -123,33 +138,54 @@ class Panel:
 
     def px(self, xz: np.ndarray) -> list[tuple[float, float]]:
         """Data points (N, 2) as pixel coordinates relative to the panel's box."""
-        xz = np.atleast_2d(np.asarray(xz, dtype=float))
-        a, b, c, d, e, f = self._affine
-        x = a * xz[:, 0] + b * xz[:, 1] + c
-        y = d * xz[:, 0] + e * xz[:, 1] + f
+        xz = np.asarray(xz, dtype=float).reshape(-1, 2)
+        along_x, along_z, offset = self._rows
+        out = xz[:, :1] * along_x + xz[:, 1:] * along_z + offset
         # far outside the picture (a part thrown out of view) Pillow needs bounded numbers;
-        # NaN is drawn at 0 (as np.nan_to_num; ufuncs in place: np.clip costs 3 times more)
-        out = np.minimum(np.maximum(np.stack([x, y], axis=1), -1e5), 1e5)
-        out[np.isnan(out)] = 0.0
+        # NaN is drawn at 0 (as np.nan_to_num; ufuncs in place: np.clip costs 3 times more).
+        # Checked first on the whole (NaN fails the test): nearly every frame is in bounds
+        if out.size and not (out.min() >= -1e5 and out.max() <= 1e5):
+            out = np.minimum(np.maximum(out, -1e5), 1e5)
+            out[np.isnan(out)] = 0.0
         return list(map(tuple, out.tolist()))
+
+    def point(self, x: float, z: float) -> tuple[float, float]:
+        """One data point as :meth:`px` maps it (the same doubles), without arrays."""
+        a, b, c, d, e, f = self._floats
+        u, v = a * x + b * z + c, d * x + e * z + f
+        return _bounded(u), _bounded(v)
 
     def scale(self) -> float:
         """Pixels per data unit along x."""
         return float(self.matrix[0, 0])
 
 
+def _bounded(value: float) -> float:
+    """:meth:`Panel.px`'s bounds and NaN for one coordinate."""
+    if value != value:  # NaN
+        return 0.0
+    return min(max(value, -1e5), 1e5)
+
+
 def dotted(draw: Any, points: list[tuple[float, float]], fill: Any, dash: float = 4.0) -> None:
     """A dotted line between two pixel points (Pillow has no dash styles): dashes and gaps of
     ``dash`` px, one pixel per step along the line's major axis (as a 1 px line), drawn in
     one call."""
-    (x0, y0), (x1, y1) = points
+    pixels = _dots(*points[0], *points[1], dash)
+    if pixels:
+        draw.point(pixels, fill=fill)
+
+
+@functools.lru_cache(maxsize=64)  # a fixed pad's plane is the same line every frame
+def _dots(x0: float, y0: float, x1: float, y1: float, dash: float) -> list[tuple[float, float]]:
+    """:func:`dotted`'s pixels."""
     length = math.hypot(x1 - x0, y1 - y0)
     if not math.isfinite(length) or length < 1.0:
-        return
+        return []
     n = max(1, int(length // (2 * dash)))
     steps = max(abs(x1 - x0), abs(y1 - y0))
     u = np.arange(int(steps) + 1) / steps
     along = u * length
     on = (along <= (2 * n - 1) * dash) & (np.floor(along / dash) % 2 == 0)
     pixels = np.rint(np.column_stack([x0 + u[on] * (x1 - x0), y0 + u[on] * (y1 - y0)]))
-    draw.point(list(map(tuple, pixels.tolist())), fill=fill)
+    return list(map(tuple, pixels.tolist()))
