@@ -510,7 +510,8 @@ def _write_mp4(frames: Any, path: Path, size: tuple[int, int], ycbcr: bool = Fal
                        "-movflags", "+faststart"],
     )  # fmt: skip
     writer.send(None)
-    _widen_pipe(writer)
+    process = _ffmpeg_process(writer)
+    _widen_pipe(process)
     try:
         for frame in frames:
             if ycbcr:
@@ -520,23 +521,36 @@ def _write_mp4(frames: Any, path: Path, size: tuple[int, int], ycbcr: bool = Fal
                 writer.send(frame.tobytes())
     finally:
         writer.close()
+    # imageio-ffmpeg does not check how ffmpeg ended: a failed encode (disk full while it
+    # writes the index, a killed encoder) would leave a broken file to be renamed into place
+    status = None if process is None else process.poll()
+    if status not in (0, None):
+        raise ExportError(f"cannot write {path}: ffmpeg ended with exit status {status}")
 
 
 PIPE_SIZE = 1 << 20  # [bytes] Linux's default limit for an unprivileged process's pipe
 
 
-def _widen_pipe(writer: Any) -> None:
-    """Give the pipe into ffmpeg (of imageio-ffmpeg's suspended writer, its process ``p``)
-    1 MB instead of 64 kB where the system allows it: a frame's 1.4 MB of planes then takes
-    two writes and wake-ups of ffmpeg instead of 22, about 0.07 s of CPU less for a run's
-    201 frames (both processes together, measured at load 3). Nothing changes otherwise."""
+def _ffmpeg_process(writer: Any) -> Any:
+    """The ffmpeg process of imageio-ffmpeg's suspended writer (its local ``p``), or None
+    (another imageio-ffmpeg)."""
+    try:
+        return writer.gi_frame.f_locals["p"]
+    except (AttributeError, KeyError, TypeError):
+        return None
+
+
+def _widen_pipe(process: Any) -> None:
+    """Give the pipe into ffmpeg (``process``, :func:`_ffmpeg_process`) 1 MB instead of 64 kB
+    where the system allows it: a frame's 1.4 MB of planes then takes two writes and wake-ups
+    of ffmpeg instead of 22, about 0.07 s of CPU less for a run's 201 frames (both processes
+    together, measured at load 3). Nothing changes otherwise."""
     try:
         import fcntl
 
-        process = writer.gi_frame.f_locals["p"]
         fcntl.fcntl(process.stdin.fileno(), fcntl.F_SETPIPE_SZ, PIPE_SIZE)
-    except (ImportError, AttributeError, KeyError, TypeError, OSError, ValueError):
-        pass  # not Linux, another imageio-ffmpeg, or a lower limit: the default pipe
+    except (ImportError, AttributeError, TypeError, OSError, ValueError):
+        pass  # not Linux, no process found, or a lower limit: the default pipe
 
 
 def _write_gif(frames: Any, path: Path) -> None:

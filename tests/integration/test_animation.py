@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from crashlab.errors import ExportError
 from crashlab.export import animation as anim
 from crashlab.model.contact import contact_force
 
@@ -272,3 +273,22 @@ def test_mp4_frames_are_what_was_drawn(scene, tmp_path: Path):
         worst = min(worst, 10 * np.log10(255.0**2 / mse))
     assert i == 29
     assert worst > 51.0
+
+
+def test_a_failed_encode_is_an_error_and_leaves_no_file(scene, tmp_path: Path, monkeypatch):
+    """imageio-ffmpeg does not check how ffmpeg ended; crashlab does. An encoder that takes
+    every frame and then fails (exit status 3, as ffmpeg does when it cannot write the file's
+    index) must not leave an animation.mp4 that looks complete."""
+    if anim.ffmpeg_executable() is None:
+        pytest.skip("imageio-ffmpeg is not installed: animations are written as GIF")
+    failing = tmp_path / "ffmpeg"
+    failing.write_text("#!/bin/sh\ncat > /dev/null\nexit 3\n")
+    failing.chmod(0o755)
+    monkeypatch.setenv("IMAGEIO_FFMPEG_EXE", str(failing))
+    out = tmp_path / "out"
+    out.mkdir()
+    short = anim.Scene(scene.drawing, scene.histories, scene.trigger_time, "short",
+                       times=scene.times[:3])  # fmt: skip
+    with pytest.raises(ExportError, match="ffmpeg ended with exit status 3"):
+        anim.write_animation([short], out / "a.mp4")
+    assert list(out.iterdir()) == []  # neither the animation nor its temporary file
