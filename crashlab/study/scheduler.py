@@ -156,6 +156,13 @@ QUIET_CLUSTER = {
     # each nanny's check of its worker's memory against the limit, 100 ms by default: a run
     # that fills the memory is stopped up to a second later
     "distributed.worker.memory.monitor-interval": "1s",
+    # glibc's own malloc tuning in the workers, as in a plain process (and `crashlab run`):
+    # Dask's nannies set MALLOC_TRIM_THRESHOLD_=65536 for their workers, which gives freed
+    # heap back to the OS at every 64 kB and fixes the mmap threshold, so a run's arrays are
+    # mapped and page-faulted in afresh each time: 5x the page faults and 26 ms more system
+    # CPU a headrest_design run (40 against 14 ms, one worker, 10:40 UTC, load 4.4-4.9).
+    # None leaves the variable out (a value the caller's environment sets is kept)
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
 }
 
 

@@ -123,3 +123,28 @@ def test_local_cluster_runs_with_dask_bookkeeping_slowed():
     assert settings == tuple(QUIET_CLUSTER.values())
     tick = "distributed.admin.tick.interval"
     assert dask.config.get(tick) != QUIET_CLUSTER[tick]
+
+
+def test_local_cluster_workers_keep_glibc_malloc_defaults(monkeypatch):
+    # Dask's nannies give their workers MALLOC_TRIM_THRESHOLD_=65536 (freed memory back to
+    # the OS at every 64 kB, a fixed mmap threshold: a run's arrays page-faulted in afresh
+    # each time); crashlab's own cluster leaves glibc's defaults, as a plain process has them
+    import os
+
+    from crashlab.study.runner import open_client
+
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+
+    def trim() -> str | None:  # pickled by value, run in the worker
+        import os
+
+        return os.environ.get("MALLOC_TRIM_THRESHOLD_")
+
+    client, cluster, _ = open_client(None, 1)
+    try:
+        (value,) = client.run(trim).values()
+    finally:
+        client.close()
+        cluster.close()
+    assert value is None
+    assert "MALLOC_TRIM_THRESHOLD_" not in os.environ  # nor set in this process for later ones
