@@ -281,6 +281,10 @@ class _Loop:
         self.client: Any = None
         self.cluster: Any = None
         self.owned = False
+        # per case, the files its runs read, sent to the cluster once for the whole
+        # calibration (a Carrier per batch cost a task and a transfer between the workers
+        # each batch)
+        self.carriers: dict[str, Carrier] = {}
 
     def run(self, scheduler: Any, n_workers: int | None) -> bool:
         """Evaluate the budget in batches; True if Ctrl-C stopped it (what finished stays)."""
@@ -301,11 +305,17 @@ class _Loop:
                 elif todo:
                     if self.client is None:
                         self.client, self.cluster, self.owned = open_client(scheduler, n_workers)
-                    _run_batch(self.client, self.setup, todo, record)
+                        self.carriers = {
+                            c: Carrier(self.client, s["base"], s["fixed"])
+                            for c, s in self.setup.items()
+                        }
+                    _run_batch(self.client, self.setup, self.carriers, todo, record)
                 self.tell(batch, rows)
         except KeyboardInterrupt:
             return True
         finally:
+            for carrier in self.carriers.values():
+                carrier.release()
             if self.owned and self.client is not None:
                 self.client.close()
                 if self.cluster is not None:
@@ -393,14 +403,15 @@ class _Loop:
 def _run_batch(
     client: Any,
     setup: dict[str, dict[str, Any]],
+    carriers: dict[str, Carrier],
     todo: list[Task],
     record: Callable[..., None],
 ) -> None:
-    """Submit one batch's runs to Dask and record each as it finishes (as execute does)."""
+    """Submit one batch's runs to Dask and record each as it finishes (as execute does);
+    ``carriers``: each case's input files on the cluster (released by the caller)."""
     from distributed import as_completed
 
     futures: dict[Any, Task] = {}
-    carriers = {c: Carrier(client, s["base"], s["fixed"]) for c, s in setup.items()}
     try:
         for item in todo:
             c, rid, overrides, _ = item
@@ -431,8 +442,6 @@ def _run_batch(
         pending = [f for f in futures if not f.done()]
         if pending:
             client.cancel(pending)
-        for carrier in carriers.values():
-            carrier.release()
 
 
 def pareto_set(evaluations: list[Evaluation]) -> list[Evaluation]:
