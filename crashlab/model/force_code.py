@@ -1,6 +1,7 @@
 """The code generator of the force elements' function (``crashlab.model.forces``, issue 13):
 straight-line float arithmetic over the trees' coordinates, a constant 0 or 1 folded away, every
-link frame and anchor point computed once, and the compiled code cached per source.
+link frame and anchor point computed once, and the compiled code cached per source and per
+template (the source up to its float constants: a study's geometries share one code).
 """
 
 from __future__ import annotations
@@ -9,9 +10,10 @@ import collections
 import hashlib
 import linecache
 import math
+import re
 import types
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import exudyn as exu
 
@@ -236,13 +238,125 @@ def _code(source: str, name: str) -> types.CodeType:
     return code
 
 
+# A float constant as repr writes it (digits with a point or an exponent), not part of a name
+# or of another number; a line's strings and comments are matched first, whole, and left as
+# they are
+_TOKENS = re.compile(
+    r"""(?P<skip>'(?:[^'\\\n]|\\.)*'|"(?:[^"\\\n]|\\.)*"|\#[^\n]*)"""
+    r"|(?<![\w.])(?P<float>\d+\.\d*(?:e[+-]?\d+)?|\d+e[+-]?\d+)(?![\w.])"
+)
+_NO_DIGITS = str.maketrans("", "", "0123456789")
+CONSTANT = "_k"  # + line and constant index: a float constant read by name
+TEMPLATE_CACHE_SIZE = 16  # sources remembered by their text without digits (~0.2 MB each)
+TEMPLATE_VARIANTS = 4  # codes per such source, each with another set of constants by name
+
+
+@dataclass
+class _Template:
+    """The first source of a text without digits: its lines, and the codes compiled from it
+    with some float constants read by name, by the set of those (line, index in the line)."""
+
+    lines: list[str]
+    variants: collections.OrderedDict[frozenset[tuple[int, int]], tuple[str, types.CodeType]] = (
+        field(default_factory=collections.OrderedDict)
+    )
+
+
+_TEMPLATES: collections.OrderedDict[tuple[str, str], _Template] = collections.OrderedDict()
+
+
+def _split(line: str) -> tuple[list[str], list[str]]:
+    """(the line's pieces around its float constants, the constants' text)."""
+    parts, literals, last = [], [], 0
+    for m in _TOKENS.finditer(line):
+        if m.group("float") is not None:
+            parts.append(line[last : m.start()])
+            literals.append(m.group("float"))
+            last = m.end()
+    parts.append(line[last:])
+    return parts, literals
+
+
+def _named(line: str, i: int, names: set[int]) -> str:
+    """``line`` (number ``i``) with its constants whose index is in ``names`` by name."""
+    parts, literals = _split(line)
+    pieces = [parts[0]]
+    for j, text in enumerate(literals):
+        pieces += [f"{CONSTANT}{i}_{j}" if j in names else text, parts[j + 1]]
+    return "".join(pieces)
+
+
+def _code_and_constants(source: str, name: str) -> tuple[types.CodeType, dict[str, float]]:
+    """The code of ``source`` and the globals it needs besides: ``source`` compiled, or the
+    code of an earlier source that differs from it in float constants only, with those
+    constants read by name (``_k<line>_<index>``, bound to the doubles of this source's).
+
+    The same operations on the same doubles: a name bound to ``float(text)`` is the double the
+    compiler makes of the constant ``text`` (both parse it with ``PyOS_string_to_double``), and
+    a sign, a sum or a product the compiler folds from constants is the same IEEE operation
+    done at run time. It saves the compile (17-30 ms for a model's force function) in a study
+    whose runs differ in geometry: their sources differ in a few constants only (the backset
+    moves the headrest's points: 6 of 1,933 lines). Sources are matched by their text without
+    digits, then compared line by line: a differing line must differ in float constants only
+    (not in a name's or an integer's digits), else the source is compiled as it is."""
+    if f"{name}\0{source}" in _CODE_CACHE or CONSTANT in source or '"""' in source:
+        return _code(source, name), {}
+    tkey = (name, source.translate(_NO_DIGITS))
+    template = _TEMPLATES.get(tkey)
+    if template is None:
+        _TEMPLATES[tkey] = _Template(source.split("\n"))
+        while len(_TEMPLATES) > TEMPLATE_CACHE_SIZE:
+            _, old = _TEMPLATES.popitem(last=False)
+            for old_file, _ in old.variants.values():
+                linecache.cache.pop(old_file, None)
+        return _code(source, name), {}
+    _TEMPLATES.move_to_end(tkey)
+    lines, first = source.split("\n"), template.lines
+    differ: set[tuple[int, int]] = set()
+    literals: dict[int, list[str]] = {}  # the constants of this source's differing lines
+    for i, (now, was) in enumerate(zip(lines, first, strict=True)):
+        if now != was:
+            (parts, texts), (old_parts, old_texts) = _split(now), _split(was)
+            if parts != old_parts:  # a name, an integer or a string differs, not a constant
+                return _code(source, name), {}
+            differ.update(
+                (i, j) for j, (a, b) in enumerate(zip(texts, old_texts, strict=True)) if a != b
+            )
+            literals[i] = texts
+    found = next((n for n in template.variants if differ <= n), None)
+    if found is None:
+        found = frozenset(differ)
+        named: dict[int, set[int]] = {}
+        for i, j in found:
+            named.setdefault(i, set()).add(j)
+        text = "\n".join(_named(line, i, named[i]) if i in named else line
+                         for i, line in enumerate(first))  # fmt: skip
+        digest = hashlib.sha1(text.encode()).hexdigest()[:12]
+        filename = f"<crashlab.model.forces: {name} {digest}, constants by name>"
+        code = compile(text, filename, "exec")
+        linecache.cache[filename] = (len(text), None, text.splitlines(True), filename)
+        template.variants[found] = (filename, code)
+        while len(template.variants) > TEMPLATE_VARIANTS:
+            _, (old_file, _) = template.variants.popitem(last=False)
+            linecache.cache.pop(old_file, None)
+    template.variants.move_to_end(found)
+    constants = {}
+    for i, j in found:  # a constant of a line that is the first source's: that line's
+        if i not in literals:
+            literals[i] = _split(lines[i])[1]
+        constants[f"{CONSTANT}{i}_{j}"] = float(literals[i][j])
+    return template.variants[found][1], constants
+
+
 def _compiled(source: str, name: str, namespace: dict) -> Callable:
     """The function ``name`` that ``source`` defines (its lines shown in tracebacks), with
     ``namespace`` (the elements' laws) as its globals."""
+    code, constants = _code_and_constants(source, name)
     scope = {"sqrt": math.sqrt, "cos": math.cos, "sin": math.sin, "hypot": math.hypot}
     scope["inf"] = math.inf
     scope.update(namespace)
-    exec(_code(source, name), scope)
+    scope.update(constants)
+    exec(code, scope)
     return scope[name]
 
 

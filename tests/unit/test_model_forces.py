@@ -325,3 +325,101 @@ def test_the_generated_block_contact_is_evaluate_block_bit_for_bit(surface_model
             assert np.array_equal(generated, evaluated), (element.name, seed, scale)
             acting += bool(np.any(generated))
     assert acting >= 5, acting  # the states press the chin or the head into the torso
+
+
+def _exec_plain(source: str, name: str, namespace: dict):
+    """``source``'s function compiled from its own text, no cache (the reference)."""
+    scope = {"sqrt": math.sqrt, "cos": math.cos, "sin": math.sin, "hypot": math.hypot}
+    scope.update(inf=math.inf, **namespace)
+    exec(compile(source, "<plain>", "exec"), scope)
+    return scope[name]
+
+
+def test_sources_that_differ_in_float_constants_share_one_code(monkeypatch):
+    # a study's geometries give force sources that differ in a few constants: the second and
+    # later ones reuse one code with those constants read by name, which must compute the same
+    # doubles as each source compiled from its text; strings, comments and names with digits
+    # are not constants
+    from crashlab.model import force_code
+
+    monkeypatch.setattr(force_code, "_CODE_CACHE", type(force_code._CODE_CACHE)())
+    monkeypatch.setattr(force_code, "_TEMPLATES", type(force_code._TEMPLATES)())
+    template = (
+        "def f(x1, q2):\n"
+        "    y1e5 = x1 * {a} - q2 * -{b}  # 2.5 in a comment\n"
+        "    z = (y1e5 + {c}) ** 2 + 2.0 * {a} + {d}\n"
+        "    return [z, '1.5', \"3.0e-3\", x1 ** 0.5, -{b}]\n"
+    )
+    values = [
+        dict(a="0.1", b="1.6500000000000004", c="1e-05", d="3.0"),
+        dict(a="0.1", b="1.6499999999999995", c="1e-05", d="3.0"),  # b differs
+        dict(a="0.30000000000000004", b="7.25", c="1e-05", d="3.0"),  # a, b differ
+        dict(a="0.30000000000000004", b="7.25", c="3e-08", d="4.0"),  # and c, d
+    ]
+    codes = []
+    for k, v in enumerate(values):
+        source = template.format(**v)
+        for x1, q2 in ((0.7, -1.3), (1e-3, 2.0), (3.0, 0.0)):
+            cached = force_code._compiled(source, "f", {})(x1, q2)
+            plain = _exec_plain(source, "f", {})(x1, q2)
+            assert [float(a).hex() if isinstance(a, float) else a for a in cached] == [
+                float(b).hex() if isinstance(b, float) else b for b in plain
+            ], (k, x1, q2)
+        code, constants = force_code._code_and_constants(source, "f")
+        codes.append(code)
+        assert all(not isinstance(c, str) for c in constants.values())
+    assert codes[0] is not codes[1]  # the first source compiled as it is
+    assert len(force_code._TEMPLATES) == 1  # one template for all four
+    # the constants by (line, index): a, b on line 1; c, 2.0, a, d on line 2; 0.5, b on line
+    # 3; named: b's for the second source, a's and b's for the third (a new code), and c and d
+    # too for the fourth
+    b, a = [(1, 1), (3, 1)], [(1, 0), (2, 2)]
+    variants = next(iter(force_code._TEMPLATES.values())).variants
+    assert [sorted(v) for v in variants] == [
+        sorted(b),
+        sorted(a + b),
+        sorted(a + b + [(2, 0), (2, 3)]),
+    ]
+    # a name's digits differ (the text without digits is the same): compiled as it is
+    other = template.format(**values[1]).replace("y1e5", "y2e5")
+    assert force_code._compiled(other, "f", {})(0.7, -1.3) == _exec_plain(other, "f", {})(0.7, -1.3)
+    assert force_code._code_and_constants(other, "f")[1] == {}
+    assert len(variants) == 3
+
+
+@pytest.mark.parametrize("backsets", [("90.07 mm", "41.05 mm", "56.59 mm")])
+def test_force_functions_of_other_geometries_are_bit_identical_to_their_own_source(
+    monkeypatch, backsets
+):
+    # headrest_design's runs differ in the backset: the second and third models' force
+    # functions come from the first one's template with the differing constants by name, and
+    # must give the same doubles as each model's source compiled from its text, on random
+    # states, settling and not
+    from crashlab.model import force_code, forces
+
+    monkeypatch.setattr(force_code, "_CODE_CACHE", type(force_code._CODE_CACHE)())
+    monkeypatch.setattr(force_code, "_TEMPLATES", type(force_code._TEMPLATES)())
+    seen: list[tuple[str, str, dict]] = []
+    real = forces._compiled
+
+    def spy(source: str, name: str, namespace: dict):
+        seen.append((source, name, namespace))
+        return real(source, name, namespace)
+
+    monkeypatch.setattr(forces, "_compiled", spy)
+    codes = []
+    for backset in backsets:
+        m = build_model(
+            load_scenario(SCENARIO, ["headrest.mode=active", f"interior.backset={backset}"])
+        )
+        function = m.forces._model_function()
+        source, name, namespace = next(s for s in reversed(seen) if s[1] == "force")
+        plain = _exec_plain(source, name, namespace)
+        codes.append(function.__code__)
+        for seed, scale in ((s, sc) for s in range(10) for sc in (0.05, 0.3, 1.0)):
+            q, q_t = _random_state(m, seed, scale)
+            for settling in (False, True):
+                a = _forces(m, function, q, q_t, settling)
+                b = _forces(m, plain, q, q_t, settling)
+                assert a.tobytes() == b.tobytes(), (backset, seed, scale, settling)
+    assert codes[1] is codes[2] and codes[0] is not codes[1]
