@@ -1,7 +1,7 @@
 """Where a sweep's CPU goes: the runs, the workers' Dask work, the client, the start-up.
 
     python benchmarks/bench_sweep_cpu.py [--runs 30] [--workers 2] [--no-profile] [--direct]
-        [--dask-defaults]
+        [--dask-defaults] [--source DIR]
 
 ``studies/headrest_design.yaml`` cut to ``--runs`` points. First a few of its runs are
 simulated in this process (``crashlab.simulate``, CPU each: the in-process rate). Then a local
@@ -13,8 +13,9 @@ imports, crashlab's import and the base scenario), during it (per run), and the 
 CPU in a worker is separated from the worker's Dask overhead. ``--no-profile``: Dask's
 statistical profiler of the workers (``distributed.worker.profile``) switched off.
 ``--dask-defaults``: the cluster with Dask's own settings, not crashlab's
-(:data:`crashlab.study.scheduler.QUIET_CLUSTER`). The in-process runs are timed before and
-after the sweep; their mean is the in-process rate.
+(:data:`crashlab.study.scheduler.QUIET_CLUSTER`). ``--source DIR``: another crashlab package
+(``git archive <commit> crashlab``), here and in the workers. The in-process runs are timed
+before and after the sweep; their mean is the in-process rate.
 CPU is user + system; wall times on a shared machine say more about the load than the code.
 """
 
@@ -98,6 +99,8 @@ def main() -> None:
     parser.add_argument("--direct", action="store_true")
     parser.add_argument("--dask-defaults", action="store_true",
                         help="Dask's own settings (crashlab's before issue 24)")  # fmt: skip
+    parser.add_argument("--source", type=Path, default=None,
+                        help="another crashlab package (read by _source)")  # fmt: skip
     args = parser.parse_args()
     from crashlab.study.spec import load_study
 

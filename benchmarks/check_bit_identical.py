@@ -11,6 +11,13 @@ largest difference relative to its column's scale, and exits 1 if any does.
 
     python benchmarks/check_bit_identical.py --before DIR [--after DIR] [--scenarios DIR]
         [case ...]
+    python benchmarks/check_bit_identical.py --before DIR --study studies/headrest_design.yaml
+        [--runs 12]
+
+``--study FILE``: instead of the cases, the study's first ``--runs`` points, solved one after
+the other in one interpreter per side, as a sweep's worker solves them (so that what a process
+keeps from one run for the next, such as the compiled force code, is in play), each compared
+as above.
 """
 
 from __future__ import annotations
@@ -62,6 +69,44 @@ np.savez(out, **arrays)
 """
 
 
+DUMP_STUDY = """
+import sys, time
+import numpy as np
+import crashlab.solve as s
+from crashlab.model.build import build_model
+from crashlab.study.carry import apply_overrides, base_scenario
+from crashlab.study.design import design_points
+from crashlab.study.spec import load_study
+out, path, runs = sys.argv[1], sys.argv[2], int(sys.argv[3])
+study = load_study(path)
+base = str(study.base.resolve())
+for run, point in enumerate(design_points(study)[:runs]):
+    model = build_model(apply_overrides(base_scenario(base, study.fixed), point.overrides))
+    start = time.process_time()
+    raw = s.solve(model)
+    print(f"{time.process_time() - start:.3f}")
+    arrays = {f"sensor/{k}": v for k, v in raw.sensors.items()}
+    arrays["controller"] = raw.controller_history
+    arrays.update({f"settled/{k}": v for k, v in raw.settled_coordinates.items()})
+    np.savez(f"{out}-{run}.npz", **arrays)
+"""
+
+
+def dump_study(
+    source: Path, study: Path, runs: int, folder: Path
+) -> tuple[list[Path], list[float]]:
+    """The study's first ``runs`` points solved one after the other by the crashlab in
+    ``source``, in one interpreter: their arrays' files and settle+solve CPU."""
+    out = folder / f"study-{abs(hash(source))}"
+    env = dict(os.environ, PYTHONPATH=str(source))
+    done = subprocess.run(
+        [sys.executable, "-c", DUMP_STUDY, str(out), str(study), str(runs)],
+        capture_output=True, text=True, env=env, cwd=folder, check=True,
+    )  # fmt: skip
+    cpus = [float(x) for x in done.stdout.split()]
+    return [Path(f"{out}-{k}.npz") for k in range(len(cpus))], cpus
+
+
 def dump(source: Path, case: str, folder: Path, scenarios: Path) -> tuple[Path, float]:
     """The case's arrays solved by the crashlab in ``source`` (a folder holding it)."""
     scenario, overrides = CASES[case]
@@ -98,7 +143,13 @@ def main() -> int:
     parser.add_argument("--after", type=Path, default=ROOT, help="default: this checkout")
     parser.add_argument("--scenarios", type=Path, default=ROOT / "scenarios")
     parser.add_argument("cases", nargs="*", help=f"default: all of {', '.join(CASES)}")
+    parser.add_argument("--study", type=Path, default=None, help="a study file, see above")
+    parser.add_argument("--runs", type=int, default=12, help="its first points (1-200)")
     args = parser.parse_args()
+    if args.study is not None:
+        if not 1 <= args.runs <= 200:
+            parser.error("--runs must be from 1 to 200")
+        return compare_study(args.before.resolve(), args.after.resolve(), args.study, args.runs)
     unknown = set(args.cases) - set(CASES)
     if unknown:
         parser.error(f"unknown cases {sorted(unknown)}")
@@ -114,6 +165,23 @@ def main() -> int:
             print(f"{case:26s} {state:13s} settle+solve CPU {cpu_old:.3f} -> {cpu_new:.3f} s")
             print("\n".join(lines), end="\n" if lines else "")
     print(f"{bad} run(s) differ; load {os.getloadavg()[0]:.2f}")
+    return 1 if bad else 0
+
+
+def compare_study(before: Path, after: Path, study: Path, runs: int) -> int:
+    bad = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        old, cpu_old = dump_study(before, study.resolve(), runs, folder)
+        new, cpu_new = dump_study(after, study.resolve(), runs, folder)
+        for k, (a, b) in enumerate(zip(old, new, strict=True)):
+            lines = differences(a, b)
+            bad += bool(lines)
+            state = "DIFFERENT" if lines else "bit-identical"
+            print(f"{study.stem} run {k:3d}   {state:13s} settle+solve CPU "
+                  f"{cpu_old[k]:.3f} -> {cpu_new[k]:.3f} s")  # fmt: skip
+            print("\n".join(lines), end="\n" if lines else "")
+    print(f"{bad} of {len(old)} run(s) differ; load {os.getloadavg()[0]:.2f}")
     return 1 if bad else 0
 
 
