@@ -11,6 +11,7 @@ import hashlib
 import linecache
 import math
 import re
+import threading
 import types
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -263,6 +264,7 @@ class _Template:
 
 
 _TEMPLATES: collections.OrderedDict[tuple[str, str], _Template] = collections.OrderedDict()
+_TEMPLATE_LOCK = threading.Lock()
 
 
 def _split(line: str) -> tuple[list[str], list[str]]:
@@ -298,7 +300,14 @@ def _code_and_constants(source: str, name: str) -> tuple[types.CodeType, dict[st
     whose runs differ in geometry: their sources differ in a few constants only (the backset
     moves the headrest's points: 6 of 1,933 lines). Sources are matched by their text without
     digits, then compared line by line: a differing line must differ in float constants only
-    (not in a name's or an integer's digits), else the source is compiled as it is."""
+    (not in a name's or an integer's digits), else the source is compiled as it is. One thread
+    at a time (a Dask worker may run several)."""
+    with _TEMPLATE_LOCK:
+        return _template_code(source, name)
+
+
+def _template_code(source: str, name: str) -> tuple[types.CodeType, dict[str, float]]:
+    """:func:`_code_and_constants`, its lock held."""
     if f"{name}\0{source}" in _CODE_CACHE or CONSTANT in source or '"""' in source:
         return _code(source, name), {}
     tkey = (name, source.translate(_NO_DIGITS))
