@@ -50,7 +50,14 @@ def ctrl_c_in_settling(monkeypatch: pytest.MonkeyPatch):
             raise
 
     monkeypatch.setattr(crashlab.solve, "settle", settle)
-    return state, seen
+    # Ctrl-C as at a terminal: a suite started as a background job of a non-interactive shell
+    # inherits SIGINT ignored (POSIX), and crashlab leaves an ignored SIGINT ignored
+    # (crashlab.interrupts), so the press would be lost and these tests would test nothing
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield state, seen
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def test_ctrl_c_during_settling_raises_keyboard_interrupt(ctrl_c_in_settling) -> None:
