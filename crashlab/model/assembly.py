@@ -308,9 +308,9 @@ class Assembly:
         bottoming: Bottoming | None = None,
     ) -> None:
         """Eq. 14 contact of ``site`` (a point or a sphere) with ``surface`` (stiffening by
-        ``bottoming`` when given), or the foam law of ``curve`` when given (stiffness, damping
-        and bottoming then unused); pushes only. The smoothing is the contacts' default set
-        (``contact_defaults``) unless given.
+        ``bottoming`` when given), or the foam law of ``curve`` when given (stiffness and
+        damping then unused, and ``bottoming`` None: a curve carries its own); pushes only.
+        The smoothing is the contacts' default set (``contact_defaults``) unless given.
 
         A contact on the occupant's head is registered as a head load (upper-neck loads).
         """
@@ -355,7 +355,7 @@ class Assembly:
             bounded=surface.extent is not None,
             curve=curve,
             patch=patch,
-            bottoming=None if curve is not None else bottoming,
+            bottoming=bottoming,
         )
         named = (_name_of(surface, self.surfaces), _name_of(site, self.sites))
         if None not in named:  # (the vehicles' contact uses unnamed ones)

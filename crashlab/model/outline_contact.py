@@ -65,7 +65,8 @@ def add_outline_contact(
 ) -> None:
     """The contact of ``outline`` (on ``link`` of ``tree``) with ``surface``: Eq. 14 with
     ``stiffness`` [N/m], ``damping`` [N s/m], the smoothing and ``bottoming`` (the pad's
-    densification, when given), or ``curve``'s foam law; the
+    densification, when given), or ``curve``'s foam law (its own bottoming: ``bottoming``
+    must then be None, as the parts pass it); the
     force acts at the contact point (recorded as ``name``, ``name_length`` and
     ``name_vector``, see ``crashlab.model.forces``; its compressive force is the part's column
     ``name``). ``named``: the names of the surface and the site it stands for (the
@@ -92,7 +93,6 @@ def add_outline_contact(
         low,
         high,
     )
-    bottoming = None if curve is not None else bottoming
     law = _law(stiffness, damping, smoothing_width, smoothing, curve, bottoming)
     pad = None
     if block is not None:
@@ -178,15 +178,9 @@ def _law(
     """(penetration [m], rate [m/s]) -> compressive force [N] >= 0."""
     if curve is not None:
         return curve.contact_force
-    if bottoming is not None:
-
-        def eq14_bottoming(depth: float, rate: float) -> float:
-            return contact_force(depth, rate, stiffness, damping, width, kind, bottoming)
-
-        return eq14_bottoming
 
     def eq14(depth: float, rate: float) -> float:
-        return contact_force(depth, rate, stiffness, damping, width, kind)
+        return contact_force(depth, rate, stiffness, damping, width, kind, bottoming)
 
     return eq14
 
