@@ -51,29 +51,33 @@ CASES: dict[str, tuple[str, list[str]]] = {
     "stemper": ("stemper_2004_rear_2.6ms.yaml", []),
 }
 
-DUMP = """
+# both dumps: one solve, its CPU time on stdout and every raw array into an .npz
+SOLVE_AND_SAVE = """
 import sys, time
 import numpy as np
 import crashlab.solve as s
 from crashlab.model.build import build_model
+
+
+def solve_and_save(scenario, path):
+    model = build_model(scenario)
+    start = time.process_time()
+    raw = s.solve(model)
+    print(f"{time.process_time() - start:.3f}")
+    arrays = {f"sensor/{k}": v for k, v in raw.sensors.items()}
+    arrays["controller"] = raw.controller_history
+    arrays.update({f"settled/{k}": v for k, v in raw.settled_coordinates.items()})
+    np.savez(path, **arrays)
+"""
+
+DUMP = SOLVE_AND_SAVE + """
 from crashlab.scenario import load_scenario
 out, scenario, overrides = sys.argv[1], sys.argv[2], sys.argv[3:]
-model = build_model(load_scenario(scenario, overrides))
-start = time.process_time()
-raw = s.solve(model)
-print(f"{time.process_time() - start:.3f}")
-arrays = {f"sensor/{k}": v for k, v in raw.sensors.items()}
-arrays["controller"] = raw.controller_history
-arrays.update({f"settled/{k}": v for k, v in raw.settled_coordinates.items()})
-np.savez(out, **arrays)
+solve_and_save(load_scenario(scenario, overrides), out)
 """
 
 
-DUMP_STUDY = """
-import sys, time
-import numpy as np
-import crashlab.solve as s
-from crashlab.model.build import build_model
+DUMP_STUDY = SOLVE_AND_SAVE + """
 from crashlab.study.carry import apply_overrides, base_scenario
 from crashlab.study.design import design_points
 from crashlab.study.spec import load_study
@@ -81,14 +85,8 @@ out, path, runs = sys.argv[1], sys.argv[2], int(sys.argv[3])
 study = load_study(path)
 base = str(study.base.resolve())
 for run, point in enumerate(design_points(study)[:runs]):
-    model = build_model(apply_overrides(base_scenario(base, study.fixed), point.overrides))
-    start = time.process_time()
-    raw = s.solve(model)
-    print(f"{time.process_time() - start:.3f}")
-    arrays = {f"sensor/{k}": v for k, v in raw.sensors.items()}
-    arrays["controller"] = raw.controller_history
-    arrays.update({f"settled/{k}": v for k, v in raw.settled_coordinates.items()})
-    np.savez(f"{out}-{run}.npz", **arrays)
+    scenario = apply_overrides(base_scenario(base, study.fixed), point.overrides)
+    solve_and_save(scenario, f"{out}-{run}.npz")
 """
 
 
