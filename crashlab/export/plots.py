@@ -15,7 +15,6 @@ from __future__ import annotations
 import dataclasses
 import io
 import os
-import threading
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -75,38 +74,6 @@ def _figure(width: float = 6.4, height: float = 3.6, layout: str | None = None) 
 
 
 _OUTPUT = {"dpi": DPI, "vector": "none"}  # set by write_plots from the run's settings
-# write_plots' four time plots share one Figure and axes (per thread: ``shared`` is a list
-# while write_plots draws): a new axes creates its tick objects again at its first draw,
-# about a third of such a plot's time; emptied between plots (_one_axes), the axes keeps
-# them, and the PNGs are pixel for pixel those of a new axes each (0.08 s of 0.64 s less)
-_SHARED = threading.local()
-
-
-def _one_axes() -> tuple[Figure, Axes]:
-    """A :func:`_figure` with one axes; inside write_plots the shared one, emptied."""
-    shared = getattr(_SHARED, "axes", None)
-    if shared is None:
-        fig = _figure()
-        return fig, fig.add_subplot()
-    if not shared:
-        fig = _figure()
-        shared.append((fig, fig.add_subplot()))
-        return shared[0]
-    fig, ax = shared[0]
-    for child in list(ax.child_axes):  # the head acceleration's g axis
-        child.remove()
-    if ax.legend_ is not None:
-        ax.legend_.remove()
-    for artist in [*ax.lines, *ax.texts, *ax.patches, *ax.collections]:
-        artist.remove()
-    ax.relim()  # no data limits and the view of a new axes (what a "no data" plot shows)
-    ax.set_xlim(0.0, 1.0)
-    ax.set_ylim(0.0, 1.0)
-    ax.set_autoscale_on(True)
-    ax.set_prop_cycle(None)  # the colours from C0 again
-    for text in (ax.title, ax.xaxis.label, ax.yaxis.label):
-        text.set_text("")
-    return fig, ax
 
 
 def _save(fig: Figure, path: str | os.PathLike[str]) -> Path:
@@ -168,7 +135,8 @@ def _line_figure(
     decorate: Callable[[Axes], None] | None = None,
 ) -> Path:
     """Plot ``(column, label, scale)`` series against time; missing columns are skipped."""
-    fig, ax = _one_axes()
+    fig = _figure()
+    ax = fig.add_subplot()
     t = _time_ms(result)
     drawn = 0
     for column, label, scale in series:
@@ -243,7 +211,8 @@ def sensor_trigger_figure(result: RunResult) -> Figure:
     (vertical line); the filtered signal only where a filter is applied (without one it is the
     raw signal, and a second line would hide the first). The title says "not triggered" if the
     headrest never fired."""
-    fig, ax = _one_axes()
+    fig = _figure()
+    ax = fig.add_subplot()
     t = _time_ms(result)
     raw = _col(result, "sensor_acceleration_x")
     filt = _col(result, "sensor_acceleration_x_filtered")
@@ -501,18 +470,14 @@ def write_plots(result: RunResult, out_dir: str | os.PathLike[str]) -> list[Path
     # the solver's own steps): drawing them instead of the 10 kHz grid halves the plot time
     thinned, _ = decimate(result.time_histories, PLOT_SAMPLE_RATE)
     result = dataclasses.replace(result, time_histories=thinned)
-    _SHARED.axes = []
-    try:
-        # Looked up by module global at call time, so tests can monkeypatch a single plot.
-        return [
-            plot_head_acceleration(result, out / PLOT_FILES[0]),
-            plot_vehicle_velocities(result, out / PLOT_FILES[1]),
-            plot_sensor_trigger(result, out / PLOT_FILES[2]),
-            plot_head_torso_rotation(result, out / PLOT_FILES[3]),
-            plot_kinematics(result, out / PLOT_FILES[4]),
-        ]
-    finally:
-        _SHARED.axes = None
+    # Looked up by module global at call time, so tests can monkeypatch a single plot.
+    return [
+        plot_head_acceleration(result, out / PLOT_FILES[0]),
+        plot_vehicle_velocities(result, out / PLOT_FILES[1]),
+        plot_sensor_trigger(result, out / PLOT_FILES[2]),
+        plot_head_torso_rotation(result, out / PLOT_FILES[3]),
+        plot_kinematics(result, out / PLOT_FILES[4]),
+    ]
 
 
 def wanted(settings: RunSettings) -> dict[str, bool]:

@@ -265,9 +265,10 @@ def test_unit_symbols_and_cells() -> None:
     ],
     ids=["triggered", "not-triggered", "no-velocities"],
 )
-def test_shared_axes_draw_what_new_axes_draw(tmp_path: Path, result: RunResult) -> None:
-    """write_plots draws its four time plots on one emptied axes (plots._one_axes): each PNG
-    is pixel for pixel the figure function's own, drawn on a new axes."""
+def test_written_plots_are_the_figure_functions_own(tmp_path: Path, result: RunResult) -> None:
+    """Each PNG write_plots writes is pixel for pixel its figure function's, drawn alone
+    (write_plots once drew them on one shared, emptied axes: that must not come back
+    unnoticed)."""
     import dataclasses
     import io
 
